@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.18)
+
+if(DEFINED SKBUILD_PROJECT_NAME)
+  project(${SKBUILD_PROJECT_NAME} VERSION ${SKBUILD_PROJECT_VERSION} LANGUAGES CXX C)
+else()
+  project(spinflight VERSION 0.1.0 LANGUAGES CXX C)
+endif()
+
+# One build for everything. As a wheel (scikit-build-core) it builds the Python module and the
+# FMU; standalone it builds the C++ library, its tests and the C++ example.
+if(DEFINED SKBUILD)
+  set(_standalone OFF)
+  set(_wheel ON)
+else()
+  set(_standalone ON)
+  set(_wheel OFF)
+endif()
+option(SPINFLIGHT_BUILD_PYTHON "Build the pybind11 module spinflight._core" ${_wheel})
+option(SPINFLIGHT_BUILD_TESTS "Build the C++ unit tests (ctest)" ${_standalone})
+option(SPINFLIGHT_BUILD_EXAMPLES "Build the C++ examples" ${_standalone})
+option(SPINFLIGHT_BUILD_FMU "Build the FMI 2.0 co-simulation FMU" ON)
+option(SPINFLIGHT_WERROR "Treat compiler warnings as errors" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(FindPythonPackagePrefixes)
+spinflight_python_package_prefixes()
+
+# Eigen 3.4: the system's if present, else the PyPI package cmeel-eigen.
+find_package(Eigen3 3.4 CONFIG REQUIRED NO_MODULE)
+
+add_subdirectory(cpp)
+
+if(SPINFLIGHT_BUILD_PYTHON)
+  add_subdirectory(bindings)
+endif()
+
+if(SPINFLIGHT_BUILD_FMU)
+  add_subdirectory(fmu)
+endif()
+
+if(SPINFLIGHT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()
+
+if(SPINFLIGHT_BUILD_EXAMPLES)
+  add_subdirectory(examples/cpp)
+endif()

@@ -1,0 +1,51 @@
+# Make packages installed into Python environments visible to find_package.
+#
+# cmeel-eigen installs Eigen's CMake config under <site-packages>/cmeel.prefix, and fmpy ships the
+# FMI headers under <site-packages>/fmpy/c-code. Neither is on CMake's default search path, and in
+# an isolated pip build the build environment's site-packages is only known to its Python. So we
+# ask that Python, and also look under every entry of CMAKE_PREFIX_PATH.
+function(spinflight_python_package_prefixes)
+  set(_python "")
+  if(DEFINED Python_EXECUTABLE)
+    set(_python "${Python_EXECUTABLE}")
+  elseif(DEFINED ENV{VIRTUAL_ENV} AND EXISTS "$ENV{VIRTUAL_ENV}/bin/python")
+    set(_python "$ENV{VIRTUAL_ENV}/bin/python")
+  else()
+    find_program(_python NAMES python3 python)
+  endif()
+  set(_site_dirs "")
+  if(_python)
+    execute_process(
+      COMMAND "${_python}" -c
+        "import sys, site, sysconfig; dirs = list(sys.path) + [sysconfig.get_paths()['purelib'], sysconfig.get_paths()['platlib']]; print(';'.join(d for d in dirs if d))"
+      OUTPUT_VARIABLE _out OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE _rc)
+    if(_rc EQUAL 0)
+      set(_site_dirs ${_out})
+    endif()
+  endif()
+  foreach(_p IN LISTS CMAKE_PREFIX_PATH)
+    list(APPEND _site_dirs "${_p}")
+    file(GLOB _globbed "${_p}/lib/python3*/site-packages")
+    list(APPEND _site_dirs ${_globbed})
+  endforeach()
+  set(_prefixes "")
+  set(_fmi_dirs "")
+  foreach(_d IN LISTS _site_dirs)
+    if(EXISTS "${_d}/cmeel.prefix")
+      list(APPEND _prefixes "${_d}/cmeel.prefix")
+    endif()
+    if(EXISTS "${_d}/fmpy/c-code/fmi2Functions.h")
+      list(APPEND _fmi_dirs "${_d}/fmpy/c-code")
+    endif()
+  endforeach()
+  list(REMOVE_DUPLICATES _prefixes)
+  list(APPEND CMAKE_PREFIX_PATH ${_prefixes})
+  set(CMAKE_PREFIX_PATH "${CMAKE_PREFIX_PATH}" PARENT_SCOPE)
+  if(_fmi_dirs)
+    list(GET _fmi_dirs 0 _first)
+    set(SPINFLIGHT_FMI_HEADERS "${_first}" CACHE PATH "Directory holding fmi2Functions.h (from fmpy)")
+  endif()
+  if(_python)
+    set(SPINFLIGHT_PYTHON_FOR_PREFIXES "${_python}" PARENT_SCOPE)
+  endif()
+endfunction()

@@ -1,0 +1,49 @@
+// Many independent flights at once: per-launch parameter columns in, per-flight summaries out,
+// no per-step arrays. Rows are spread over threads; each row's result depends only on its inputs,
+// so results are identical for any thread count.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "spinflight/parameters.hpp"
+#include "spinflight/scenario.hpp"
+
+namespace spinflight {
+
+// One varying parameter: `size` is 1 (the same value for every row) or the number of rows.
+struct BatchColumn {
+    std::string name;
+    const double* data;
+    std::size_t size;
+};
+
+// Caller-owned output buffers, each of length `rows` (NaN where an event did not happen).
+struct BatchOutput {
+    std::int8_t* status;
+    std::int32_t* steps;
+    double *landing_t, *landing_x, *landing_y, *landing_vx, *landing_vy, *landing_vz;
+    double *apex_t, *apex_x, *apex_y, *apex_z;
+    double *net_t, *net_y, *net_z, *net_clearance;
+    double* time_outside;  // s outside the coefficient model's range
+    std::uint8_t* in_range;
+};
+
+struct BatchReport {
+    std::size_t rows = 0;
+    unsigned threads = 1;
+    // Rows whose parameters were rejected, with the reason; the other rows still ran.
+    std::vector<std::pair<std::size_t, std::string>> errors;
+};
+
+// Number of rows implied by the columns; throws InvalidParameter when their lengths disagree.
+std::size_t batch_rows(const std::vector<BatchColumn>& columns);
+
+// threads = 0 uses every hardware thread.
+BatchReport run_batch(const Scenario& base, const std::vector<BatchColumn>& columns,
+                      const BatchOutput& out, unsigned threads = 0);
+
+}  // namespace spinflight

@@ -1,0 +1,75 @@
+// Equations of motion of a spinning ball (DESIGN.md section 2), in SI units.
+//
+//   a = g_vec + a_drag + a_magnus,  u = v - wind
+//   a_drag   = -k C_D |u| u
+//   a_magnus =  k C_L |u|^2 unit(omega x u),   k = rho pi d^2 / (8 m)
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "spinflight/aerodynamics.hpp"
+#include "spinflight/scenario.hpp"
+
+namespace spinflight {
+
+using Vec3 = Eigen::Vector3d;
+using State = Eigen::Matrix<double, 6, 1>;  // (x, y, z, vx, vy, vz)
+
+// Launch velocity from speed, elevation angle (deg) and azimuth (deg).
+Vec3 launch_velocity(const Scenario& s);
+
+// Spin vector omega (rad/s). Without an explicit axis, positive spin is topspin: the axis is
+// z_hat x (horizontal launch direction), which is +y for a ball launched along +x.
+Vec3 spin_vector(const Scenario& s);
+
+// Initial state (x, y, z, vx, vy, vz) at the launch point (0, 0, height).
+State initial_state(const Scenario& s);
+
+class Dynamics {
+public:
+    explicit Dynamics(const Scenario& s);
+
+    // Air-relative quantities at a state: |u| and the coefficients in use.
+    double air_speed(const State& y) const { return (y.tail<3>() - wind_).norm(); }
+    Coefficients coefficients_at(const State& y) const {
+        return spinflight::coefficients(scenario_, air_speed(y), surface_speed_);
+    }
+
+    // dy/dt.
+    State operator()(const State& y) const {
+        const Vec3 u = y.tail<3>() - wind_;
+        const double v = u.norm();
+        State dy;
+        dy.head<3>() = y.tail<3>();
+        Vec3 a = gravity_;
+        if (v > 0.0 && k_ > 0.0) {
+            const Coefficients c = spinflight::coefficients(scenario_, v, surface_speed_);
+            a -= (k_ * c.drag * v) * u;
+            if (c.lift != 0.0) {
+                const Vec3 n = omega_.cross(u);
+                const double nn = n.norm();
+                // omega parallel to u (pure rifle spin) has no Magnus direction and no force.
+                if (nn > 1e-300) a += (k_ * c.lift * v * v / nn) * n;
+            }
+        }
+        dy.tail<3>() = a;
+        return dy;
+    }
+
+    double k() const { return k_; }
+    const Vec3& omega() const { return omega_; }
+    const Vec3& wind() const { return wind_; }
+    double surface_speed() const { return surface_speed_; }
+    void set_wind(const Vec3& wind) { wind_ = wind; }
+
+private:
+    Scenario scenario_;
+    double k_;
+    Vec3 gravity_;
+    Vec3 wind_;
+    Vec3 omega_;
+    double surface_speed_;  // |omega| d / 2
+};
+
+}  // namespace spinflight

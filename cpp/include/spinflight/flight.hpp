@@ -1,0 +1,126 @@
+// A flight from launch to ground contact: the stepper that integrates it and locates its events
+// inside the step, and the result of a whole flight.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "spinflight/dynamics.hpp"
+#include "spinflight/integrators.hpp"
+#include "spinflight/scenario.hpp"
+
+namespace spinflight {
+
+enum class Status : std::int8_t {
+    in_flight = 0,
+    landed = 1,
+    max_time_reached = 2,     // never came down within max_time
+    step_size_too_small = 3,  // the adaptive method could not meet its tolerance
+    invalid_input = 4,        // only in batches: the row's parameters were rejected
+};
+const char* to_string(Status s);
+
+// A located event: time and full state. `found` is false until the event happens.
+struct EventPoint {
+    bool found = false;
+    double t = std::numeric_limits<double>::quiet_NaN();
+    State y = State::Constant(std::numeric_limits<double>::quiet_NaN());
+};
+
+// Where the flight stood against the coefficient model's fitted range.
+struct Validity {
+    bool bounded = false;         // the model states a range
+    bool spin_in_range = true;
+    double spin_rpm = 0.0;        // spin magnitude
+    double speed_min = std::numeric_limits<double>::infinity();   // air-relative speed seen
+    double speed_max = 0.0;
+    double time_outside = 0.0;    // s spent outside the range (to within one step)
+    double first_exit = std::numeric_limits<double>::quiet_NaN();  // first time outside
+    bool in_range() const { return time_outside == 0.0 && std::isnan(first_exit); }
+};
+
+// Everything a flight's integration carries from step to step, as plain values (no pointers),
+// so that it can be copied, stored and restored in another process (FMU state).
+struct StepperState {
+    double t_start = 0.0;
+    double t_prev = 0.0, t = 0.0;  // the last step ran from t_prev to t
+    State y_prev = State::Zero(), y = State::Zero();
+    State f = State::Zero();       // f(y), reused by the adaptive method (FSAL)
+    double h_last = 0.0;           // full length of the last step (before any event cut)
+    double h_next = 0.0;           // adaptive: next trial step
+    std::int64_t steps = 0;
+    std::int64_t rhs_evaluations = 0;
+    Status status = Status::in_flight;
+    EventPoint landing, apex, net;
+    Validity validity;
+    DormandPrinceStep dense{};     // adaptive: dense output of the last step
+};
+
+class FlightStepper {
+public:
+    // Validates the scenario (throws InvalidParameter) and places the ball at the launch point.
+    explicit FlightStepper(const Scenario& s, double t_start = 0.0);
+
+    // Take one step; events inside it are located and a ground contact ends the flight there.
+    void step();
+    // Step until time t is reached or passed, or the flight has ended.
+    void advance_to(double t);
+    // Integrate to the end of the flight.
+    void run();
+
+    bool finished() const { return st_.status != Status::in_flight; }
+    // State at a time inside the last step [t_prev, t]: RK4 takes a partial step from the start
+    // of the step, the adaptive method evaluates its dense output.
+    State state_at(double t) const;
+
+    const StepperState& state() const { return st_; }
+    void restore(const StepperState& s) { st_ = s; }
+    const Scenario& scenario() const { return scenario_; }
+    const Dynamics& dynamics() const { return dynamics_; }
+    // Changing the wind in flight takes effect from the next step (co-simulation inputs).
+    void set_wind(const Vec3& wind) { dynamics_.set_wind(wind); }
+
+    double ground_height() const { return ground_; }
+    double net_top() const { return net_top_; }
+
+private:
+    State rhs(const State& y) {
+        ++st_.rhs_evaluations;
+        return dynamics_(y);
+    }
+    bool try_step(double& t1, State& y1);
+    void locate_events(double t1, const State& y1);
+    void update_validity(double t0, const State& y0, double t1, const State& y1);
+
+    Scenario scenario_;
+    Dynamics dynamics_;
+    double ground_;   // height of the ball's centre at ground contact
+    double net_top_;  // height of the ball's centre when it just touches the net top
+    StepperState st_;
+};
+
+// A whole flight with its samples.
+struct FlightResult {
+    Status status = Status::in_flight;
+    std::string message;  // why the flight ended, in words
+    std::int64_t steps = 0;
+    std::int64_t rhs_evaluations = 0;
+    EventPoint landing, apex, net;
+    double net_clearance = std::numeric_limits<double>::quiet_NaN();
+    Validity validity;
+    std::vector<double> t;
+    std::vector<State> y;
+    std::vector<Coefficients> coefficients;
+};
+
+// Integrate a flight. Samples are taken at every step, or every `output_step` seconds on the
+// dense output when output_step > 0; the located landing point is always the last sample.
+FlightResult simulate(const Scenario& s, double output_step = 0.0);
+
+// Words for how a flight ended, naming the limit it hit.
+std::string describe_end(const Scenario& s, const StepperState& st);
+
+}  // namespace spinflight

@@ -1,0 +1,63 @@
+// A complete description of one flight: ball, air, aerodynamic model, launch, court and solver.
+//
+// The scenario is the edge of the core: it holds values the way people state them (launch angle
+// in degrees, spin in rpm). Everything inside the integrator is SI; `Dynamics` converts once.
+#pragma once
+
+#include <string>
+
+namespace spinflight {
+
+enum class AeroModel { stepanek = 0, constant = 1 };
+enum class Contact { surface = 0, center = 1 };
+enum class Method { rk4 = 0, adaptive = 1 };
+
+struct Scenario {
+    // Ball
+    double mass = 0.0567;      // kg
+    double diameter = 0.063;   // m
+    // Air
+    double density = 1.225;    // kg/m^3; zero is a vacuum
+    double gravity = 9.81;     // m/s^2
+    double wind_x = 0.0, wind_y = 0.0, wind_z = 0.0;  // m/s
+    // Aerodynamic coefficients
+    AeroModel aero = AeroModel::stepanek;
+    double cd = 0.508;         // constant model
+    double cl = 0.0;           // constant model
+    double stepanek_k = 22.503;
+    double cd_scale = 1.0;     // multiplies the Štěpánek C_D fit
+    double cl_scale = 1.0;     // multiplies the Štěpánek C_L fit
+    // Launch (edge units: degrees and rpm)
+    double speed = 26.0;       // m/s
+    double angle = 10.0;       // deg above the horizontal
+    double azimuth = 0.0;      // deg from +x towards +y
+    double height = 1.0;       // m, height of the ball's centre at launch
+    double spin = 3200.0;      // rpm; + is topspin about the default axis
+    // Spin axis; all zero selects the topspin axis z_hat x (launch direction).
+    double spin_axis_x = 0.0, spin_axis_y = 0.0, spin_axis_z = 0.0;
+    // Court
+    Contact contact = Contact::surface;
+    double net_x = 11.885;     // m
+    double net_height = 0.914; // m
+    double baseline_x = 23.77; // m
+    // Solver
+    Method method = Method::adaptive;
+    double step = 1e-3;        // s, RK4 step (and first trial step of the adaptive method)
+    double rtol = 1e-10;       // adaptive method
+    double atol = 1e-10;       // adaptive method, m and m/s
+    double max_time = 30.0;    // s; a flight that has not landed by then ends with a reason
+};
+
+const char* to_string(AeroModel m);
+const char* to_string(Contact c);
+const char* to_string(Method m);
+
+// Radius of the ball (m).
+inline double radius(const Scenario& s) { return 0.5 * s.diameter; }
+
+// Height of the ball's centre at ground contact and the extra height added to the net top.
+inline double contact_offset(const Scenario& s) {
+    return s.contact == Contact::surface ? radius(s) : 0.0;
+}
+
+}  // namespace spinflight

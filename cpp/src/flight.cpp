@@ -1,0 +1,247 @@
+#include "spinflight/flight.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "spinflight/parameters.hpp"
+#include "spinflight/root_finding.hpp"
+
+namespace spinflight {
+
+const char* to_string(Status s) {
+    switch (s) {
+        case Status::in_flight: return "in_flight";
+        case Status::landed: return "landed";
+        case Status::max_time_reached: return "max_time_reached";
+        case Status::step_size_too_small: return "step_size_too_small";
+        case Status::invalid_input: return "invalid_input";
+    }
+    return "unknown";
+}
+
+namespace {
+
+bool speed_in(const ValidityRange& r, double v) { return v >= r.speed_min && v <= r.speed_max; }
+
+const Scenario& validated(const Scenario& s) {
+    validate(s);
+    return s;
+}
+
+}  // namespace
+
+FlightStepper::FlightStepper(const Scenario& s, double t_start)
+    : scenario_(validated(s)),
+      dynamics_(s),
+      ground_(contact_offset(s)),
+      net_top_(s.net_height + contact_offset(s)) {
+    st_.t_start = st_.t_prev = st_.t = t_start;
+    st_.y_prev = st_.y = initial_state(s);
+    st_.f = dynamics_(st_.y);
+    st_.rhs_evaluations = 1;
+    st_.h_next = s.step;
+    const ValidityRange range = validity_range(s);
+    Validity& v = st_.validity;
+    v.bounded = range.bounded;
+    v.spin_rpm = dynamics_.omega().norm() * 60.0 / (2.0 * 3.14159265358979323846);
+    v.spin_in_range = !range.bounded || (v.spin_rpm >= range.spin_min && v.spin_rpm <= range.spin_max);
+    const double u0 = dynamics_.air_speed(st_.y);
+    v.speed_min = v.speed_max = u0;
+    if (range.bounded && (!v.spin_in_range || !speed_in(range, u0))) v.first_exit = t_start;
+    // A ball resting on the ground and launched downwards or horizontally lands at once.
+    if (st_.y[2] <= ground_ && st_.y[5] <= 0.0) {
+        st_.status = Status::landed;
+        st_.landing = {true, t_start, st_.y};
+    }
+}
+
+bool FlightStepper::try_step(double& t1, State& y1) {
+    const double t0 = st_.t;
+    if (scenario_.method == Method::rk4) {
+        // The grid is anchored at the start time: t_n = t_start + n h, never accumulated.
+        const double h = scenario_.step;
+        t1 = st_.t_start + static_cast<double>(st_.steps + 1) * h;
+        st_.h_last = t1 - t0;
+        y1 = rk4_step([this](const State& y) { return rhs(y); }, st_.y, st_.h_last);
+        return true;
+    }
+    constexpr double eps = std::numeric_limits<double>::epsilon();
+    double h = st_.h_next;
+    bool rejected = false;
+    for (;;) {
+        if (h < 64.0 * eps * std::max(1.0, std::abs(t0))) {
+            st_.status = Status::step_size_too_small;
+            return false;
+        }
+        DormandPrinceStep dp = dormand_prince_step([this](const State& y) { return rhs(y); },
+                                                   st_.y, st_.f, h, scenario_.rtol, scenario_.atol);
+        const double err = dp.error;
+        if (err <= 1.0) {
+            double factor = err == 0.0 ? 5.0 : std::clamp(0.9 * std::pow(err, -0.2), 0.2, 5.0);
+            if (rejected) factor = std::min(factor, 1.0);
+            st_.h_next = h * factor;
+            st_.h_last = h;
+            t1 = t0 + h;
+            y1 = dp.y1;
+            st_.f = dp.f1;
+            st_.dense = dp;
+            return true;
+        }
+        h *= std::max(0.2, 0.9 * std::pow(err, -0.2));
+        rejected = true;
+    }
+}
+
+State FlightStepper::state_at(double t) const {
+    if (t <= st_.t_prev) return st_.y_prev;
+    if (t >= st_.t) return st_.y;
+    if (scenario_.method == Method::rk4)
+        return rk4_step(dynamics_, st_.y_prev, t - st_.t_prev);
+    return st_.dense.at((t - st_.t_prev) / st_.h_last);
+}
+
+void FlightStepper::step() {
+    if (finished()) return;
+    if (st_.t - st_.t_start >= scenario_.max_time) {
+        st_.status = Status::max_time_reached;
+        return;
+    }
+    double t1;
+    State y1;
+    if (!try_step(t1, y1)) return;
+    st_.t_prev = st_.t;
+    st_.y_prev = st_.y;
+    st_.t = t1;
+    st_.y = y1;
+    ++st_.steps;
+    locate_events(t1, y1);
+    update_validity(st_.t_prev, st_.y_prev, st_.t, st_.y);
+}
+
+void FlightStepper::locate_events(double t1, const State& y1) {
+    const double t0 = st_.t_prev;
+    const State& y0 = st_.y_prev;
+    // Root of one state component minus a level, inside [t0, t1].
+    auto locate = [&](int component, double level, double g0, double g1) {
+        auto g = [&](double t) { return state_at(t)[component] - level; };
+        return brent_root(g, t0, t1, g0, g1);
+    };
+    double t_end = t1;
+    const double g0 = y0[2] - ground_, g1 = y1[2] - ground_;
+    if ((g0 >= 0.0 && g1 < 0.0) || (g0 > 0.0 && g1 == 0.0)) {
+        t_end = locate(2, ground_, g0, g1);
+        State yl = state_at(t_end);
+        yl[2] = ground_;  // the root is exact to rounding; state the contact height exactly
+        st_.landing = {true, t_end, yl};
+        st_.status = Status::landed;
+    }
+    if (!st_.apex.found && y0[5] > 0.0 && y1[5] <= 0.0) {
+        const double ta = locate(5, 0.0, y0[5], y1[5]);
+        if (ta <= t_end) st_.apex = {true, ta, state_at(ta)};
+    }
+    const double net_x = scenario_.net_x;
+    if (!st_.net.found && y0[0] < net_x && y1[0] >= net_x) {
+        const double tn = locate(0, net_x, y0[0] - net_x, y1[0] - net_x);
+        if (tn <= t_end) st_.net = {true, tn, state_at(tn)};
+    }
+    if (st_.status == Status::landed) {
+        st_.t = t_end;
+        st_.y = st_.landing.y;
+    }
+}
+
+void FlightStepper::update_validity(double t0, const State& y0, double t1, const State& y1) {
+    Validity& v = st_.validity;
+    const double u0 = dynamics_.air_speed(y0), u1 = dynamics_.air_speed(y1);
+    v.speed_min = std::min(v.speed_min, u1);
+    v.speed_max = std::max(v.speed_max, u1);
+    if (!v.bounded) return;
+    const ValidityRange range = validity_range(scenario_);
+    const bool in0 = v.spin_in_range && speed_in(range, u0);
+    const bool in1 = v.spin_in_range && speed_in(range, u1);
+    const double dt = t1 - t0;
+    if (!in0 && !in1) v.time_outside += dt;
+    else if (in0 != in1) v.time_outside += 0.5 * dt;
+    if (!in1 && std::isnan(v.first_exit)) v.first_exit = in0 ? 0.5 * (t0 + t1) : t0;
+}
+
+void FlightStepper::advance_to(double t) {
+    while (!finished() && st_.t < t) step();
+}
+
+void FlightStepper::run() {
+    while (!finished()) step();
+}
+
+std::string describe_end(const Scenario& s, const StepperState& st) {
+    std::ostringstream out;
+    out.precision(6);
+    switch (st.status) {
+        case Status::landed:
+            out << "landed at t = " << st.landing.t << " s, x = " << st.landing.y[0] << " m";
+            break;
+        case Status::max_time_reached:
+            out << "the ball did not land within max_time = " << s.max_time << " s (at t = " << st.t
+                << " s it was at z = " << st.y[2] << " m with vz = " << st.y[5]
+                << " m/s); raise max_time or check gravity and launch";
+            break;
+        case Status::step_size_too_small:
+            out << "the adaptive method could not meet rtol = " << s.rtol << ", atol = " << s.atol
+                << " at t = " << st.t << " s; loosen the tolerances or use method rk4";
+            break;
+        case Status::in_flight: out << "in flight at t = " << st.t << " s"; break;
+        case Status::invalid_input: out << "invalid input"; break;
+    }
+    return out.str();
+}
+
+FlightResult simulate(const Scenario& s, double output_step) {
+    FlightStepper stepper(s);
+    FlightResult r;
+    auto record = [&](double t, const State& y) {
+        r.t.push_back(t);
+        r.y.push_back(y);
+        r.coefficients.push_back(stepper.dynamics().coefficients_at(y));
+    };
+    const double t0 = stepper.state().t;
+    record(t0, stepper.state().y);
+    std::int64_t next_sample = 1;
+    if (output_step > 0.0) {
+        const std::size_t expected = static_cast<std::size_t>(std::min(s.max_time / output_step, 1e7));
+        r.t.reserve(expected + 2);
+        r.y.reserve(expected + 2);
+        r.coefficients.reserve(expected + 2);
+    }
+    while (!stepper.finished()) {
+        stepper.step();
+        const StepperState& st = stepper.state();
+        if (st.steps == 0) break;
+        if (output_step > 0.0) {
+            for (;;) {
+                const double ts = t0 + static_cast<double>(next_sample) * output_step;
+                if (ts >= st.t) break;  // the end of the step is recorded below or next time
+                record(ts, stepper.state_at(ts));
+                ++next_sample;
+            }
+            const double ts = t0 + static_cast<double>(next_sample) * output_step;
+            if (ts == st.t) ++next_sample;
+            if (ts == st.t || stepper.finished()) record(st.t, st.y);
+        } else {
+            record(st.t, st.y);
+        }
+    }
+    const StepperState& st = stepper.state();
+    r.status = st.status;
+    r.message = describe_end(s, st);
+    r.steps = st.steps;
+    r.rhs_evaluations = st.rhs_evaluations;
+    r.landing = st.landing;
+    r.apex = st.apex;
+    r.net = st.net;
+    if (st.net.found) r.net_clearance = st.net.y[2] - stepper.net_top();
+    r.validity = st.validity;
+    return r;
+}
+
+}  // namespace spinflight

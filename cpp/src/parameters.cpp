@@ -1,0 +1,162 @@
+#include "spinflight/parameters.hpp"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace spinflight {
+
+namespace {
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+std::string format_value(double v) {
+    std::ostringstream out;
+    out.precision(17);
+    out << v;
+    return out.str();
+}
+
+std::string format_range(const ParameterInfo& p) {
+    std::ostringstream out;
+    out.precision(17);
+    const bool lo = std::isfinite(p.min);
+    const bool hi = std::isfinite(p.max);
+    if (lo && hi) {
+        out << (p.min_inclusive ? "[" : "(") << p.min << ", " << p.max
+            << (p.max_inclusive ? "]" : ")");
+    } else if (lo) {
+        out << (p.min_inclusive ? ">= " : "> ") << p.min;
+    } else if (hi) {
+        out << (p.max_inclusive ? "<= " : "< ") << p.max;
+    } else {
+        out << "any finite value";
+    }
+    return out.str();
+}
+
+}  // namespace
+
+const char* to_string(AeroModel m) { return m == AeroModel::stepanek ? "stepanek" : "constant"; }
+const char* to_string(Contact c) { return c == Contact::surface ? "surface" : "center"; }
+const char* to_string(Method m) { return m == Method::rk4 ? "rk4" : "adaptive"; }
+
+const std::vector<ParameterInfo>& parameter_table() {
+    static const std::vector<ParameterInfo> table = {
+        {"mass", "kg", "mass of the ball", 0, inf, false, false, &Scenario::mass},
+        {"diameter", "m", "diameter of the ball", 0, inf, false, false, &Scenario::diameter},
+        {"density", "kg/m3", "air density (0 is a vacuum)", 0, inf, true, false, &Scenario::density},
+        {"gravity", "m/s2", "gravitational acceleration", 0, inf, true, false, &Scenario::gravity},
+        {"wind_x", "m/s", "wind velocity, downrange", -inf, inf, false, false, &Scenario::wind_x},
+        {"wind_y", "m/s", "wind velocity, lateral (to the left)", -inf, inf, false, false,
+         &Scenario::wind_y},
+        {"wind_z", "m/s", "wind velocity, vertical", -inf, inf, false, false, &Scenario::wind_z},
+        {"cd", "1", "drag coefficient of the constant model", 0, inf, true, false, &Scenario::cd},
+        {"cl", "1", "lift coefficient of the constant model (negative: reverse Magnus)", -inf, inf,
+         false, false, &Scenario::cl},
+        {"stepanek_k", "1", "constant K in the Stepanek drag fit", 0, inf, false, false,
+         &Scenario::stepanek_k},
+        {"cd_scale", "1", "factor on the Stepanek drag coefficient", 0, inf, true, false,
+         &Scenario::cd_scale},
+        {"cl_scale", "1", "factor on the Stepanek lift coefficient", -inf, inf, false, false,
+         &Scenario::cl_scale},
+        {"speed", "m/s", "launch speed", 0, inf, true, false, &Scenario::speed},
+        {"angle", "deg", "launch angle above the horizontal", -90, 90, true, true, &Scenario::angle},
+        {"azimuth", "deg", "launch direction, from +x towards +y", -180, 180, true, true,
+         &Scenario::azimuth},
+        {"height", "m", "launch height of the ball's centre", 0, inf, true, false, &Scenario::height},
+        {"spin", "rpm", "spin rate; + is topspin about the default axis", -inf, inf, false, false,
+         &Scenario::spin},
+        {"spin_axis_x", "1", "spin axis, x component (all zero: topspin axis)", -inf, inf, false,
+         false, &Scenario::spin_axis_x},
+        {"spin_axis_y", "1", "spin axis, y component", -inf, inf, false, false,
+         &Scenario::spin_axis_y},
+        {"spin_axis_z", "1", "spin axis, z component", -inf, inf, false, false,
+         &Scenario::spin_axis_z},
+        {"net_x", "m", "distance from the launch point to the net plane", 0, inf, false, false,
+         &Scenario::net_x},
+        {"net_height", "m", "height of the net top", 0, inf, true, false, &Scenario::net_height},
+        {"baseline_x", "m", "distance from the launch point to the far baseline", 0, inf, false,
+         false, &Scenario::baseline_x},
+        {"step", "s", "RK4 step (first trial step of the adaptive method)", 0, 1, false, true,
+         &Scenario::step},
+        {"rtol", "1", "relative tolerance of the adaptive method", 1e-15, 1, true, false,
+         &Scenario::rtol},
+        {"atol", "m", "absolute tolerance of the adaptive method", 0, inf, false, false,
+         &Scenario::atol},
+        {"max_time", "s", "longest flight before giving up", 0, 1e6, false, true,
+         &Scenario::max_time},
+    };
+    return table;
+}
+
+const ParameterInfo& parameter_info(const std::string& name) {
+    for (const auto& p : parameter_table())
+        if (name == p.name) return p;
+    std::string known;
+    for (const auto& p : parameter_table()) known += std::string(known.empty() ? "" : ", ") + p.name;
+    throw InvalidParameter(name, "unknown parameter '" + name + "'; known parameters: " + known);
+}
+
+void check_parameter(const ParameterInfo& p, double value) {
+    const bool below = p.min_inclusive ? value < p.min : value <= p.min;
+    const bool above = p.max_inclusive ? value > p.max : value >= p.max;
+    if (!std::isfinite(value) || below || above) {
+        throw InvalidParameter(p.name, std::string(p.name) + " = " + format_value(value) + " " +
+                                           p.unit + " is not allowed: " + p.name + " must be " +
+                                           format_range(p) + " and finite");
+    }
+}
+
+void set_parameter(Scenario& s, const std::string& name, double value) {
+    const ParameterInfo& p = parameter_info(name);
+    check_parameter(p, value);
+    s.*p.member = value;
+}
+
+double get_parameter(const Scenario& s, const std::string& name) {
+    return s.*parameter_info(name).member;
+}
+
+std::vector<std::string> choices(const std::string& name) {
+    if (name == "aero") return {"stepanek", "constant"};
+    if (name == "contact") return {"surface", "center"};
+    if (name == "method") return {"rk4", "adaptive"};
+    throw InvalidParameter(name, "unknown choice parameter '" + name +
+                                     "'; known: aero, contact, method");
+}
+
+void set_choice(Scenario& s, const std::string& name, const std::string& value) {
+    const auto allowed = choices(name);
+    std::size_t index = allowed.size();
+    for (std::size_t i = 0; i < allowed.size(); ++i)
+        if (allowed[i] == value) index = i;
+    if (index == allowed.size()) {
+        std::string list;
+        for (const auto& a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+        throw InvalidParameter(name, name + " = '" + value + "' is not allowed: " + name +
+                                         " must be one of " + list);
+    }
+    if (name == "aero") s.aero = static_cast<AeroModel>(index);
+    if (name == "contact") s.contact = static_cast<Contact>(index);
+    if (name == "method") s.method = static_cast<Method>(index);
+}
+
+void validate(const Scenario& s) {
+    for (const auto& p : parameter_table()) check_parameter(p, s.*p.member);
+    const double lowest = contact_offset(s);
+    if (s.height < lowest) {
+        throw InvalidParameter(
+            "height", "height = " + format_value(s.height) +
+                          " m is below the ground-contact height of the ball's centre (" +
+                          format_value(lowest) + " m with " + to_string(s.contact) +
+                          " contact): height must be >= " + format_value(lowest));
+    }
+    if (s.baseline_x <= s.net_x) {
+        throw InvalidParameter("baseline_x", "baseline_x = " + format_value(s.baseline_x) +
+                                                 " m must lie beyond net_x = " +
+                                                 format_value(s.net_x) + " m");
+    }
+}
+
+}  // namespace spinflight

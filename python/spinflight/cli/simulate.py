@@ -1,0 +1,89 @@
+"""``spinflight simulate``: one flight, as a summary table, JSON, CSV samples or a figure."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+from typing import Any
+
+from ..simulation import FlightResult, simulate, simulate_no_spin
+from .options import add_model_options, add_output_options, finite_float, model_params, print_json
+
+
+def register(sub: Any) -> None:
+    p = sub.add_parser(
+        "simulate",
+        help="simulate one flight",
+        description="Simulate one flight from launch to ground contact. Units: m/s, degrees, "
+        "m, rpm (+ topspin).",
+    )
+    add_model_options(p)
+    p.add_argument("--output-step", type=finite_float, metavar="S", help="sample every S seconds (default: every step)")
+    add_output_options(p)
+    p.add_argument("--csv", metavar="FILE", help="write the samples (t, x, y, z, vx, vy, vz, cd, cl)")
+    p.set_defaults(func=run)
+
+
+def write_csv(result: FlightResult, path: str) -> None:
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["t (s)", "x (m)", "y (m)", "z (m)", "vx (m/s)", "vy (m/s)", "vz (m/s)", "cd", "cl"])
+        for i in range(len(result.t)):
+            w.writerow(
+                [f"{result.t[i]:.9g}", *(f"{v:.12g}" for v in result.position[i]),
+                 *(f"{v:.12g}" for v in result.velocity[i]),
+                 f"{result.drag_coefficient[i]:.9g}", f"{result.lift_coefficient[i]:.9g}"]
+            )
+
+
+def summary(result: FlightResult) -> str:
+    p = result.parameters
+    lines = [
+        f"launch   {p['speed']:.3f} m/s at {p['angle']:.3f} deg from {p['height']:.3f} m, "
+        f"spin {p['spin']:.0f} rpm ({p['aero']} coefficients)",
+        f"landing  t = {result.landing.t:.6f} s   x = {result.landing.x:.6f} m   "
+        f"y = {result.landing.y:.6f} m   speed = {result.landing.speed:.3f} m/s",
+    ]
+    if result.apex is not None:
+        lines.append(f"apex     t = {result.apex.t:.6f} s   x = {result.apex.x:.6f} m   z = {result.apex.z:.6f} m")
+    if result.net is not None:
+        verdict = "clears the net" if result.net.clearance > 0 else "hits the net"
+        lines.append(
+            f"net      t = {result.net.t:.6f} s   z = {result.net.z:.6f} m   "
+            f"clearance = {result.net.clearance:+.6f} m ({verdict})"
+        )
+    else:
+        lines.append("net      not reached")
+    where = "in" if result.landing.x <= p["baseline_x"] else "long"
+    lines.append(f"court    lands {where} (baseline at {p['baseline_x']} m)")
+    lines.append(f"solver   {result.method}, {result.steps} steps" + (f" of {result.step} s" if result.method == "rk4" else ""))
+    lines.append(f"validity {result.validity.describe()}")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    params = model_params(args)
+    result = simulate(args.preset, output_step=args.output_step, **params)
+    if args.csv:
+        write_csv(result, args.csv)
+    if args.plot:
+        from ..plotting import plot_trajectories
+
+        # Dense samples for a smooth curve, whatever the integrator's own steps are.
+        dense = args.output_step or 0.005
+        spun = simulate(args.preset, output_step=dense, **params)
+        reference = simulate_no_spin(args.preset, output_step=dense, **params)
+        p = result.parameters
+        plot_trajectories(
+            [(f"spin {p['spin']:.0f} rpm", spun), ("no spin (C_D 0.508, C_L 0)", reference)],
+            args.plot,
+            title=f"{p['speed']:g} m/s at {p['angle']:g} deg from {p['height']:g} m",
+        )
+    if args.json:
+        print_json(result.to_dict())
+    else:
+        print(summary(result))
+        for path, what in ((args.csv, "samples"), (args.plot, "figure")):
+            if path:
+                print(f"wrote {what} to {path}")
+    return 0

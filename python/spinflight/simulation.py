@@ -1,0 +1,352 @@
+"""Simulate one flight or a batch of flights through the C++ core."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from .parameters import NO_SPIN, flatten, make_scenario, scenario_parameters
+
+
+class NoLandingError(ValueError):
+    """The flight did not come down: names the limit that was hit (``max_time``) and why."""
+
+
+@dataclass(frozen=True)
+class Event:
+    """A located event: time (s), position (m) and velocity (m/s)."""
+
+    t: float
+    x: float
+    y: float
+    z: float
+    vx: float
+    vy: float
+    vz: float
+
+    @property
+    def speed(self) -> float:
+        return math.sqrt(self.vx**2 + self.vy**2 + self.vz**2)
+
+    @property
+    def position(self) -> np.ndarray:
+        return np.array([self.x, self.y, self.z])
+
+    @property
+    def velocity(self) -> np.ndarray:
+        return np.array([self.vx, self.vy, self.vz])
+
+    @classmethod
+    def from_core(cls, raw: dict[str, Any] | None) -> Event | None:
+        if raw is None:
+            return None
+        s = raw["state"]
+        return cls(float(raw["t"]), *(float(v) for v in s))
+
+    def to_dict(self) -> dict[str, float]:
+        return {
+            "t": self.t,
+            "x": self.x,
+            "y": self.y,
+            "z": self.z,
+            "vx": self.vx,
+            "vy": self.vy,
+            "vz": self.vz,
+            "speed": self.speed,
+        }
+
+
+@dataclass(frozen=True)
+class NetCrossing(Event):
+    """Passage of the ball's centre through the net plane; clearance > 0 means over the net."""
+
+    clearance: float = math.nan
+
+    def to_dict(self) -> dict[str, float]:
+        return {**super().to_dict(), "clearance": self.clearance}
+
+
+@dataclass(frozen=True)
+class Validity:
+    """How the flight stood against the coefficient model's fitted range."""
+
+    bounded: bool
+    in_range: bool
+    time_outside: float
+    first_exit: float
+    speed_min: float
+    speed_max: float
+    spin_rpm: float
+    spin_in_range: bool
+    speed_range: tuple[float, float] | None
+    spin_range: tuple[float, float] | None
+
+    def describe(self) -> str:
+        if not self.bounded:
+            return "constant coefficients: no fitted range to leave"
+        if self.in_range:
+            return "inside the Stepanek fit range throughout"
+        parts = []
+        lo, hi = self.speed_range  # type: ignore[misc]
+        if self.speed_min < lo or self.speed_max > hi:
+            parts.append(
+                f"air speed {self.speed_min:.2f}..{self.speed_max:.2f} m/s "
+                f"(fit: {lo:g}..{hi:g} m/s)"
+            )
+        if not self.spin_in_range:
+            slo, shi = self.spin_range  # type: ignore[misc]
+            parts.append(f"spin {self.spin_rpm:.0f} rpm (fit: {slo:g}..{shi:g} rpm)")
+        return (
+            f"outside the Stepanek fit range for {self.time_outside:.3f} s "
+            f"from t = {self.first_exit:.3f} s: " + "; ".join(parts)
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "in_range": self.in_range,
+            "time_outside": self.time_outside,
+            "first_exit": None if math.isnan(self.first_exit) else self.first_exit,
+            "speed_min": self.speed_min,
+            "speed_max": self.speed_max,
+            "spin_rpm": self.spin_rpm,
+            "speed_range": list(self.speed_range) if self.speed_range else None,
+            "spin_range": list(self.spin_range) if self.spin_range else None,
+        }
+
+
+@dataclass(frozen=True)
+class FlightResult:
+    """One flight: samples, located events, coefficients along the way and a validity report.
+
+    The last sample is the located ground contact.
+    """
+
+    t: np.ndarray  # (n,) s
+    position: np.ndarray  # (n, 3) m
+    velocity: np.ndarray  # (n, 3) m/s
+    drag_coefficient: np.ndarray  # (n,)
+    lift_coefficient: np.ndarray  # (n,)
+    landing: Event
+    apex: Event | None
+    net: NetCrossing | None
+    validity: Validity
+    steps: int
+    rhs_evaluations: int
+    method: str
+    step: float
+    parameters: dict[str, Any] = field(repr=False)
+    preset: str | None = None
+
+    @property
+    def x(self) -> np.ndarray:
+        return self.position[:, 0]
+
+    @property
+    def y(self) -> np.ndarray:
+        return self.position[:, 1]
+
+    @property
+    def z(self) -> np.ndarray:
+        return self.position[:, 2]
+
+    @property
+    def speed(self) -> np.ndarray:
+        return np.linalg.norm(self.velocity, axis=1)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON shape of ``spinflight simulate --json``."""
+        apex = None
+        if self.apex is not None:
+            apex = {"t": self.apex.t, "x": self.apex.x, "y": self.apex.y, "z": self.apex.z}
+        net = None
+        if self.net is not None:
+            net = {"t": self.net.t, "y": self.net.y, "z": self.net.z, "clearance": self.net.clearance}
+        return {
+            "preset": self.preset,
+            "landing": self.landing.to_dict(),
+            "apex": apex,
+            "net": net,
+            "steps": self.steps,
+            "rhs_evaluations": self.rhs_evaluations,
+            "method": self.method,
+            "step": self.step,
+            "validity": self.validity.to_dict(),
+            "parameters": self.parameters,
+        }
+
+
+def _result(raw: dict[str, Any], scenario: _core.Scenario, preset: str | None) -> FlightResult:
+    params = scenario_parameters(scenario)
+    if raw["status"] != "landed":
+        raise NoLandingError(raw["message"])
+    y = raw["y"]
+    net = None
+    if raw["net"] is not None:
+        e = Event.from_core(raw["net"])
+        assert e is not None
+        net = NetCrossing(**e.__dict__, clearance=float(raw["net_clearance"]))
+    landing = Event.from_core(raw["landing"])
+    assert landing is not None
+    v = raw["validity"]
+    return FlightResult(
+        t=raw["t"],
+        position=np.ascontiguousarray(y[:, :3]),
+        velocity=np.ascontiguousarray(y[:, 3:]),
+        drag_coefficient=raw["cd"],
+        lift_coefficient=raw["cl"],
+        landing=landing,
+        apex=Event.from_core(raw["apex"]),
+        net=net,
+        validity=Validity(
+            bounded=v["bounded"],
+            in_range=v["in_range"],
+            time_outside=v["time_outside"],
+            first_exit=v["first_exit"],
+            speed_min=v["speed_min"],
+            speed_max=v["speed_max"],
+            spin_rpm=v["spin_rpm"],
+            spin_in_range=v["spin_in_range"],
+            speed_range=v["speed_range"],
+            spin_range=v["spin_range"],
+        ),
+        steps=int(raw["steps"]),
+        rhs_evaluations=int(raw["rhs_evaluations"]),
+        method=params["method"],
+        step=params["step"],
+        parameters=params,
+        preset=preset,
+    )
+
+
+def simulate(preset: str | None = "paper", *, output_step: float | None = None, **params: Any) -> FlightResult:
+    """Simulate one flight from launch to ground contact.
+
+    Start from ``preset`` (``"paper"`` by default, ``None`` for the bare defaults) and override any
+    parameter by keyword, e.g.
+    ``simulate(preset="paper", speed=26, angle=10, spin=3200, method="rk4", step=0.001)``.
+    Units: speed m/s, angle and azimuth degrees, height m, spin rpm (+ topspin), wind m/s.
+    See ``spinflight.parameter_table()`` for every name, unit and range.
+
+    ``output_step`` (s) samples the trajectory on a uniform grid from the method's own
+    interpolant; by default every integrator step is a sample. Raises ``ValueError`` for bad
+    input and :class:`NoLandingError` when the ball does not land within ``max_time``.
+    """
+    scenario = make_scenario(preset, **params)
+    if output_step is not None and not (math.isfinite(output_step) and output_step > 0):
+        raise ValueError(f"output_step = {output_step!r} s is not allowed: it must be > 0 and finite")
+    raw = _core.simulate(scenario, 0.0 if output_step is None else float(output_step))
+    return _result(raw, scenario, preset)
+
+
+def no_spin_parameters(**params: Any) -> dict[str, Any]:
+    """The same parameters with the paper's non-rotating ball: C_D = 0.508, C_L = 0, no spin."""
+    return {**params, **NO_SPIN}
+
+
+def simulate_no_spin(preset: str | None = "paper", **params: Any) -> FlightResult:
+    """The paper's A/B reference: the same launch with a non-rotating ball (C_D 0.508, C_L 0)."""
+    return simulate(preset, **no_spin_parameters(**params))
+
+
+# ---------------------------------------------------------------------------------------------
+# Batches
+
+STATUS_NAMES = ("in_flight", "landed", "max_time_reached", "step_size_too_small", "invalid_input")
+
+
+@dataclass(frozen=True)
+class BatchEvents:
+    """Columns of one kind of event across a batch (NaN where it did not happen)."""
+
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    z: np.ndarray | None = None
+    vx: np.ndarray | None = None
+    vy: np.ndarray | None = None
+    vz: np.ndarray | None = None
+    clearance: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """Summaries of many flights, one entry per row of the inputs."""
+
+    landing: BatchEvents
+    apex: BatchEvents
+    net: BatchEvents
+    status: np.ndarray  # int8 codes, see STATUS_NAMES
+    steps: np.ndarray
+    time_outside: np.ndarray
+    in_range: np.ndarray
+    errors: dict[int, str]  # row -> reason for rows whose parameters were rejected
+    threads: int
+    parameters: dict[str, Any] = field(repr=False)
+
+    def __len__(self) -> int:
+        return int(self.status.shape[0])
+
+    @property
+    def landed(self) -> np.ndarray:
+        return self.status == 1
+
+    def status_name(self, row: int) -> str:
+        return STATUS_NAMES[int(self.status[row])]
+
+
+def simulate_batch(
+    preset: str | None = "paper", *, threads: int | None = None, **params: Any
+) -> BatchResult:
+    """Run many flights in the core, on all cores with the GIL released.
+
+    Takes the same keywords as :func:`simulate`; any numeric parameter may be an array (all arrays
+    of one length n, scalars apply to every row). Returns summaries only, e.g.
+    ``simulate_batch(preset="paper", speed=v, angle=a, spin=s).landing.x``. Rows with rejected
+    parameters get status ``invalid_input`` and a reason in ``errors``; the others still run.
+    ``threads=None`` uses every core; results do not depend on the thread count.
+    """
+    flat = flatten(params)
+    scalars: dict[str, Any] = {}
+    columns: dict[str, np.ndarray] = {}
+    for name, value in flat.items():
+        if isinstance(value, str) or np.ndim(value) == 0:
+            scalars[name] = value
+        else:
+            arr = np.asarray(value, dtype=float)
+            if arr.ndim != 1:
+                raise ValueError(f"{name} must be a scalar or a 1-D array, got shape {arr.shape}")
+            columns[name] = arr
+    # Scalars are checked once, up front: a bad scalar would fail every row.
+    base = make_scenario(preset, **scalars)
+    if threads is not None and (int(threads) != threads or threads < 1):
+        raise ValueError(f"threads = {threads!r} is not allowed: threads must be an integer >= 1")
+    raw = _core.simulate_batch(base, columns, 0 if threads is None else int(threads))
+    return BatchResult(
+        landing=BatchEvents(
+            t=raw["landing_t"],
+            x=raw["landing_x"],
+            y=raw["landing_y"],
+            vx=raw["landing_vx"],
+            vy=raw["landing_vy"],
+            vz=raw["landing_vz"],
+        ),
+        apex=BatchEvents(t=raw["apex_t"], x=raw["apex_x"], y=raw["apex_y"], z=raw["apex_z"]),
+        net=BatchEvents(
+            t=raw["net_t"],
+            x=np.full_like(raw["net_t"], base.get("net_x")),
+            y=raw["net_y"],
+            z=raw["net_z"],
+            clearance=raw["net_clearance"],
+        ),
+        status=raw["status"],
+        steps=raw["steps"],
+        time_outside=raw["time_outside"],
+        in_range=raw["in_range"].astype(bool),
+        errors=dict(raw["errors"]),
+        threads=int(raw["threads"]),
+        parameters={**scenario_parameters(base), **columns},
+    )

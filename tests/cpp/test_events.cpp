@@ -1,0 +1,126 @@
+// Event location inside the step, against closed forms and a much finer integration.
+#include "check.hpp"
+#include "spinflight/flight.hpp"
+
+using namespace spinflight;
+
+namespace {
+constexpr double pi = 3.14159265358979323846;
+
+Scenario vacuum_shot(Method m) {
+    Scenario s;
+    s.density = 0.0;
+    s.speed = 20.0;
+    s.angle = 30.0;
+    s.height = 1.2;
+    s.method = m;
+    return s;
+}
+}  // namespace
+
+TEST_CASE("vacuum parabola: landing, apex and net against the closed form") {
+    for (Method m : {Method::rk4, Method::adaptive}) {
+        const Scenario s = vacuum_shot(m);
+        const FlightResult r = simulate(s);
+        const double vx = s.speed * std::cos(s.angle * pi / 180);
+        const double vz = s.speed * std::sin(s.angle * pi / 180);
+        const double g = s.gravity, zc = radius(s);
+        const double t_land = (vz + std::sqrt(vz * vz + 2 * g * (s.height - zc))) / g;
+        CHECK(r.status == Status::landed);
+        CHECK_CLOSE(r.landing.t, t_land, 1e-12);
+        CHECK_CLOSE(r.landing.y[0], vx * t_land, 1e-11);
+        CHECK_CLOSE(r.landing.y[2], zc, 0.0);
+        CHECK_CLOSE(r.apex.t, vz / g, 1e-12);
+        CHECK_CLOSE(r.apex.y[2], s.height + vz * vz / (2 * g), 1e-11);
+        const double t_net = s.net_x / vx;
+        CHECK_CLOSE(r.net.t, t_net, 1e-12);
+        CHECK_CLOSE(r.net.y[2], s.height + vz * t_net - 0.5 * g * t_net * t_net, 1e-11);
+        CHECK_CLOSE(r.net_clearance, r.net.y[2] - s.net_height - zc, 1e-15);
+        // The last sample is the located contact, not the first sample below ground.
+        CHECK_CLOSE(r.y.back()[2], zc, 0.0);
+        CHECK_CLOSE(r.t.back(), r.landing.t, 0.0);
+    }
+}
+
+TEST_CASE("RK4 at h = 1e-3 with located events matches h = 1e-4 to 1e-10 m") {
+    Scenario s;  // paper ball, drag and Magnus
+    s.method = Method::rk4;
+    s.speed = 27.0;
+    s.angle = 8.0;
+    s.spin = 3000.0;
+    const FlightResult coarse = simulate(s);
+    s.step = 1e-4;
+    const FlightResult fine = simulate(s);
+    CHECK_CLOSE(coarse.landing.y[0], fine.landing.y[0], 1e-10);
+    CHECK_CLOSE(coarse.landing.t, fine.landing.t, 1e-11);
+    CHECK_CLOSE(coarse.apex.y[2], fine.apex.y[2], 1e-10);
+    CHECK_CLOSE(coarse.net.y[2], fine.net.y[2], 1e-10);
+    // Taking the first sample below ground instead would be off by up to v dt ~ 1 cm.
+    CHECK(std::abs(coarse.landing.t - std::ceil(coarse.landing.t / 1e-3) * 1e-3) < 1e-3);
+}
+
+TEST_CASE("adaptive method agrees with RK4 on a drag + Magnus shot") {
+    Scenario s;
+    s.speed = 24.0;
+    s.angle = 14.0;
+    s.spin = -1500.0;
+    s.wind_x = -3.0;
+    s.wind_y = 2.0;
+    s.method = Method::rk4;
+    const FlightResult a = simulate(s);
+    s.method = Method::adaptive;
+    const FlightResult b = simulate(s);
+    CHECK_CLOSE(a.landing.y[0], b.landing.y[0], 1e-8);
+    CHECK_CLOSE(a.landing.y[1], b.landing.y[1], 1e-8);
+    CHECK_CLOSE(a.landing.t, b.landing.t, 1e-9);
+    CHECK(b.steps < a.steps / 10);
+}
+
+TEST_CASE("a ball that never lands stops at max_time with a reason") {
+    Scenario s;
+    s.gravity = 0.0;
+    s.density = 0.0;
+    s.angle = 5.0;
+    s.max_time = 2.0;
+    for (Method m : {Method::rk4, Method::adaptive}) {
+        s.method = m;
+        const FlightResult r = simulate(s);
+        CHECK(r.status == Status::max_time_reached);
+        CHECK(!r.landing.found);
+        CHECK(r.message.find("max_time") != std::string::npos);
+        CHECK(r.t.back() >= 2.0);
+    }
+}
+
+TEST_CASE("output_step samples lie on a uniform grid and end at the contact") {
+    Scenario s;
+    const FlightResult r = simulate(s, 0.01);
+    for (std::size_t i = 0; i + 1 < r.t.size(); ++i) CHECK_CLOSE(r.t[i], 0.01 * double(i), 1e-15);
+    CHECK(r.t.back() == r.landing.t);
+    CHECK(r.t[r.t.size() - 2] < r.landing.t);
+}
+
+TEST_CASE("stepper state restores exactly") {
+    Scenario s;
+    s.method = Method::rk4;
+    FlightStepper a(s);
+    a.advance_to(0.3);
+    const StepperState saved = a.state();
+    a.run();
+    FlightStepper b(s);
+    b.restore(saved);
+    b.run();
+    CHECK(a.state().landing.t == b.state().landing.t);
+    CHECK(a.state().landing.y == b.state().landing.y);
+}
+
+TEST_CASE("launch resting on the ground and aimed down lands at once") {
+    Scenario s;
+    s.height = radius(s);
+    s.angle = -5.0;
+    const FlightResult r = simulate(s);
+    CHECK(r.status == Status::landed);
+    CHECK(r.landing.t == 0.0);
+}
+
+TEST_MAIN()
