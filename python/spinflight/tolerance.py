@@ -1,0 +1,470 @@
+"""Tolerance windows: the launch speeds and angles that clear the net and land in the court.
+
+This is the analysis of the paper's Table 2 (DESIGN.md section 4). With the launch angle fixed,
+``v_net`` is the speed at which the ball just touches the net top (net clearance 0; the clearance
+already accounts for the contact mode) and ``v_baseline`` the speed at which it lands exactly on
+the far baseline; the speed window is ``v_baseline - v_net``. With the speed fixed, ``angle_net``
+and ``angle_baseline`` are the same boundaries in launch angle. The gain of a spin rate is the
+relative widening of a window against the paper's non-rotating ball (C_D 0.508, C_L 0).
+
+Each boundary is bracketed by a scan (one batch call into the core) and then located with
+Brent's method to 1e-9 m/s or 1e-9 deg on the core's located events (net crossing, landing).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .parameters import NO_SPIN, make_scenario
+from .simulation import FlightResult, NoLandingError, Validity, simulate, simulate_batch
+
+#: Spin rates of the paper's Table 2 (rpm).
+DEFAULT_SPINS: tuple[float, ...] = (0.0, 800.0, 1400.0, 2000.0, 2600.0, 3200.0)
+#: The paper's fixed launch angle (deg) for the speed window and fixed speed (m/s) for the angle window.
+DEFAULT_ANGLE = 17.0
+DEFAULT_SPEED = 26.0
+#: Searched ranges and scan steps of the bracketing pass.
+DEFAULT_SPEED_RANGE: tuple[float, float] = (5.0, 60.0)
+DEFAULT_ANGLE_RANGE: tuple[float, float] = (-30.0, 60.0)
+SCAN_STEP = {"speed": 0.5, "angle": 0.5}
+#: Brent's method stops when the boundary is known to this width (m/s or deg).
+TOLERANCE = 1e-9
+
+BOUNDARIES = ("net", "baseline")
+VARIABLES = ("speed", "angle")
+UNITS = {"speed": "m/s", "angle": "deg"}
+
+
+class BoundaryNotFound(ValueError):
+    """No launch in the searched range sits on the requested boundary; the message says why."""
+
+
+@dataclass(frozen=True)
+class Boundary:
+    """One located boundary: the launch ``variable`` (speed or angle) at which the shot just
+    touches the net top (``kind="net"``) or lands exactly on the baseline (``kind="baseline"``).
+
+    ``residual`` is the net clearance or ``landing_x - baseline_x`` (m) of the boundary flight.
+    """
+
+    kind: str
+    variable: str
+    value: float
+    residual: float
+    validity: Validity
+    evaluations: int
+    parameters: dict[str, Any] = field(repr=False)
+    preset: str | None = None
+
+    def flight(self, output_step: float | None = None) -> FlightResult:
+        """Re-run the boundary flight (e.g. with dense samples for a figure)."""
+        return simulate(self.preset, output_step=output_step, **self.parameters)
+
+
+# ---------------------------------------------------------------------------------------------
+# What is zero on a boundary
+
+
+def _net_miss_batch(net_clearance: np.ndarray, landing_x: np.ndarray, net_x: float, net_height: float) -> np.ndarray:
+    """Net clearance (m); a ball that lands before the net gets a negative stand-in.
+
+    The stand-in (landing short of the net by s metres scores ``-(net_height + s)``) only has to be
+    negative: the net boundary is the change of sign from 'into the net' to 'over it'.
+    """
+    short = -(net_height + (net_x - landing_x))
+    return np.where(np.isnan(net_clearance), short, net_clearance)
+
+
+def _miss(kind: str, r: FlightResult) -> float:
+    p = r.parameters
+    if kind == "net":
+        if r.net is None:
+            return -(p["net_height"] + (p["net_x"] - r.landing.x))
+        return r.net.clearance
+    return r.landing.x - p["baseline_x"]
+
+
+# ---------------------------------------------------------------------------------------------
+# Input checks
+
+
+def _check_range(variable: str, search_range: Sequence[float]) -> tuple[float, float]:
+    try:
+        lo, hi = (float(v) for v in search_range)
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"{variable}_range = {search_range!r} is not allowed: it must be two numbers LOW, HIGH"
+        ) from None
+    unit = UNITS[variable]
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise ValueError(
+            f"{variable}_range = [{lo:g}, {hi:g}] {unit} is not allowed: it must be finite with LOW < HIGH"
+        )
+    if variable == "speed" and lo < 0.0:
+        raise ValueError(f"speed_range = [{lo:g}, {hi:g}] m/s is not allowed: speeds must be >= 0")
+    if variable == "angle" and (lo < -90.0 or hi > 90.0):
+        raise ValueError(
+            f"angle_range = [{lo:g}, {hi:g}] deg is not allowed: angles must lie in [-90, 90] deg"
+        )
+    return lo, hi
+
+
+def _where(variable: str, lo: float, hi: float, params: dict[str, Any]) -> str:
+    """'for speeds in [5, 60] m/s at angle 17 deg and spin 3200 rpm' (the fixed launch values)."""
+    fixed = []
+    if variable == "speed":
+        fixed.append(f"angle {params.get('angle', 'preset')}" + (" deg" if "angle" in params else ""))
+    else:
+        fixed.append(f"speed {params.get('speed', 'preset')}" + (" m/s" if "speed" in params else ""))
+    if "spin" in params:
+        fixed.append(f"spin {params['spin']:g} rpm")
+    return f"for {variable}s in [{lo:g}, {hi:g}] {UNITS[variable]} at " + " and ".join(fixed)
+
+
+def _scan(
+    variable: str, lo: float, hi: float, step: float, preset: str | None, params: dict[str, Any]
+) -> tuple[np.ndarray, dict[str, np.ndarray], dict[str, Any]]:
+    """Both miss functions on a grid of the searched variable, in one batch call into the core."""
+    n = max(2, int(math.ceil((hi - lo) / step)) + 1)
+    grid = np.linspace(lo, hi, n)
+    batch = simulate_batch(preset, **params, **{variable: grid})
+    p = batch.parameters
+    bad = ~batch.landed
+    if bad.all():
+        first = int(np.flatnonzero(bad)[0])
+        why = batch.errors.get(first, batch.status_name(first).replace("_", " "))
+        raise BoundaryNotFound(f"no flight {_where(variable, lo, hi, params)} lands: {why}")
+    misses = {
+        "net": _net_miss_batch(batch.net.clearance, batch.landing.x, p["net_x"], p["net_height"]),
+        "baseline": batch.landing.x - p["baseline_x"],
+    }
+    for m in misses.values():
+        m[bad] = np.nan
+    context = {"net_reached": ~np.isnan(batch.net.clearance), "bad": bad}
+    return grid, misses, context
+
+
+def _explain_missing(
+    kind: str, variable: str, lo: float, hi: float, grid: np.ndarray, miss: np.ndarray,
+    context: dict[str, Any], params: dict[str, Any], baseline_x: float,
+) -> str:
+    where = _where(variable, lo, hi, params)
+    ok = ~np.isnan(miss)
+    if kind == "net":
+        if not context["net_reached"][ok].any():
+            return f"no net boundary: the ball never reaches the net {where}"
+        if (miss[ok] < 0).all():
+            i = int(np.nanargmax(miss))
+            return (
+                f"no net boundary: the ball never clears the net {where} "
+                f"(best clearance {miss[i]:+.3f} m at {grid[i]:g} {UNITS[variable]})"
+            )
+        return (
+            f"no net boundary: the ball already clears the net at the low end {where}; "
+            f"extend the {variable} range downwards"
+        )
+    if (miss[ok] < 0).all():
+        i = int(np.nanargmax(miss))
+        return (
+            f"no baseline boundary: the ball never lands beyond the baseline (x = {baseline_x:g} m) "
+            f"{where} (longest landing x = {miss[i] + baseline_x:.3f} m at {grid[i]:g} {UNITS[variable]})"
+        )
+    return (
+        f"no baseline boundary: the ball already lands beyond the baseline (x = {baseline_x:g} m) "
+        f"at the low end {where}; extend the {variable} range downwards"
+    )
+
+
+def _bracket(miss: np.ndarray) -> int | None:
+    """Index i of the first change from negative (out) to non-negative (in/over) between i, i+1."""
+    a, b = miss[:-1], miss[1:]
+    hits = np.flatnonzero((a < 0) & (b >= 0))
+    return int(hits[0]) if hits.size else None
+
+
+def _locate(
+    kind: str, variable: str, a: float, b: float, preset: str | None, params: dict[str, Any]
+) -> Boundary:
+    from scipy.optimize import brentq
+
+    count = 0
+
+    def f(x: float) -> float:
+        nonlocal count
+        count += 1
+        try:
+            return _miss(kind, simulate(preset, **params, **{variable: x}))
+        except NoLandingError as exc:
+            raise BoundaryNotFound(
+                f"no {kind} boundary: at {variable} {x:g} {UNITS[variable]} the ball does not land ({exc})"
+            ) from None
+
+    value = float(brentq(f, a, b, xtol=TOLERANCE, rtol=4 * np.finfo(float).eps, maxiter=200))
+    flight = simulate(preset, **params, **{variable: value})
+    return Boundary(
+        kind=kind,
+        variable=variable,
+        value=value,
+        residual=_miss(kind, flight),
+        validity=flight.validity,
+        evaluations=count,
+        parameters=flight.parameters,
+        preset=preset,
+    )
+
+
+def _search(
+    kinds: Sequence[str],
+    variable: str,
+    preset: str | None,
+    search_range: Sequence[float] | None,
+    scan_step: float | None,
+    params: dict[str, Any],
+) -> dict[str, Boundary]:
+    if variable not in VARIABLES:
+        raise ValueError(f"variable = {variable!r} is not allowed: it must be one of {', '.join(VARIABLES)}")
+    for kind in kinds:
+        if kind not in BOUNDARIES:
+            raise ValueError(f"kind = {kind!r} is not allowed: it must be one of {', '.join(BOUNDARIES)}")
+    if variable in params:
+        raise ValueError(f"{variable} is the searched variable: give its search range, not a value")
+    default = DEFAULT_SPEED_RANGE if variable == "speed" else DEFAULT_ANGLE_RANGE
+    lo, hi = _check_range(variable, default if search_range is None else search_range)
+    step = SCAN_STEP[variable] if scan_step is None else float(scan_step)
+    if not (math.isfinite(step) and step > 0.0):
+        raise ValueError(
+            f"scan_step = {scan_step!r} {UNITS[variable]} is not allowed: it must be > 0 and finite"
+        )
+    baseline_x = float(make_scenario(preset, **params).get("baseline_x"))
+    grid, misses, context = _scan(variable, lo, hi, step, preset, params)
+    found: dict[str, Boundary] = {}
+    for kind in kinds:
+        i = _bracket(misses[kind])
+        if i is None:
+            raise BoundaryNotFound(
+                _explain_missing(kind, variable, lo, hi, grid, misses[kind], context, params, baseline_x)
+            )
+        found[kind] = _locate(kind, variable, float(grid[i]), float(grid[i + 1]), preset, params)
+    return found
+
+
+def boundaries(
+    variable: str,
+    preset: str | None = "paper",
+    *,
+    search_range: Sequence[float] | None = None,
+    scan_step: float | None = None,
+    **params: Any,
+) -> dict[str, Boundary]:
+    """Both boundaries (``"net"`` and ``"baseline"``) in launch ``variable`` ("speed" or "angle").
+
+    The other launch values and any model parameter are given by keyword, e.g.
+    ``boundaries("speed", "paper", angle=17, spin=3200)``. The range ``search_range`` (default
+    [5, 60] m/s or [-30, 60] deg) is scanned every ``scan_step`` (0.5 m/s or deg) in one batch call
+    into the core; the first change from 'out' to 'in' of each boundary (into the net -> over it;
+    short of the baseline -> on or beyond it) is then located with Brent's method to 1e-9 m/s or
+    deg. Raises :class:`BoundaryNotFound` (a ``ValueError``) naming the boundary, the range and the
+    reason when there is none, and ``ValueError`` for bad input.
+    """
+    return _search(BOUNDARIES, variable, preset, search_range, scan_step, params)
+
+
+def find_boundary(
+    kind: str,
+    variable: str,
+    preset: str | None = "paper",
+    *,
+    search_range: Sequence[float] | None = None,
+    scan_step: float | None = None,
+    **params: Any,
+) -> Boundary:
+    """One boundary: ``kind`` "net" (just touches the net top) or "baseline" (lands on the
+    baseline), in ``variable`` "speed" or "angle"; e.g.
+    ``find_boundary("baseline", "speed", "paper", angle=17, spin=3200).value``.
+    See :func:`boundaries` for the search and the errors."""
+    return _search((kind,), variable, preset, search_range, scan_step, params)[kind]
+
+
+# ---------------------------------------------------------------------------------------------
+# The window table (the paper's Table 2)
+
+
+@dataclass(frozen=True)
+class Windows:
+    """Both windows of one ball: speed window at the fixed angle, angle window at the fixed speed."""
+
+    v_net: Boundary
+    v_baseline: Boundary
+    angle_net: Boundary
+    angle_baseline: Boundary
+
+    @property
+    def speed_window(self) -> float:
+        return self.v_baseline.value - self.v_net.value
+
+    @property
+    def angle_window(self) -> float:
+        return self.angle_baseline.value - self.angle_net.value
+
+    def boundary_flights(self) -> dict[str, Boundary]:
+        return {
+            "v_net": self.v_net,
+            "v_baseline": self.v_baseline,
+            "angle_net": self.angle_net,
+            "angle_baseline": self.angle_baseline,
+        }
+
+
+@dataclass(frozen=True)
+class ToleranceRow:
+    """One spin rate of the table: boundaries, windows and gains against the non-rotating ball."""
+
+    spin: float
+    v_net: float
+    v_baseline: float
+    speed_window: float
+    speed_window_gain_pct: float
+    angle_net: float
+    angle_baseline: float
+    angle_window: float
+    angle_window_gain_pct: float
+    in_range: bool
+    #: Boundary name -> how its flight leaves the coefficient fit range (only those that do).
+    outside_range: dict[str, str]
+    windows: Windows = field(repr=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "spin": self.spin,
+            "v_net": self.v_net,
+            "v_baseline": self.v_baseline,
+            "speed_window": self.speed_window,
+            "speed_window_gain_pct": self.speed_window_gain_pct,
+            "angle_net": self.angle_net,
+            "angle_baseline": self.angle_baseline,
+            "angle_window": self.angle_window,
+            "angle_window_gain_pct": self.angle_window_gain_pct,
+            "in_range": self.in_range,
+            "outside_range": dict(self.outside_range),
+        }
+
+
+@dataclass(frozen=True)
+class ToleranceTable:
+    """The paper's Table 2 for a list of spin rates, plus the non-rotating reference ball."""
+
+    preset: str | None
+    angle: float
+    speed: float
+    rows: list[ToleranceRow]
+    reference: Windows
+    parameters: dict[str, Any] = field(repr=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON shape of ``spinflight tolerance --json``."""
+        return {
+            "preset": self.preset,
+            "angle": self.angle,
+            "speed": self.speed,
+            "rows": [r.to_dict() for r in self.rows],
+        }
+
+    def row(self, spin: float) -> ToleranceRow:
+        for r in self.rows:
+            if r.spin == spin:
+                return r
+        raise KeyError(f"no row for spin {spin:g} rpm; rows: {', '.join(f'{r.spin:g}' for r in self.rows)}")
+
+
+def windows(
+    preset: str | None = "paper",
+    *,
+    angle: float = DEFAULT_ANGLE,
+    speed: float = DEFAULT_SPEED,
+    speed_range: Sequence[float] | None = None,
+    angle_range: Sequence[float] | None = None,
+    **params: Any,
+) -> Windows:
+    """Speed window at launch ``angle`` and angle window at launch ``speed`` for one ball
+    (any model parameter by keyword, e.g. ``spin=3200``)."""
+    for name in ("speed", "angle"):
+        if name in params:
+            raise ValueError(f"{name} is passed twice")
+    by_speed = _search(BOUNDARIES, "speed", preset, speed_range, None, {**params, "angle": angle})
+    by_angle = _search(BOUNDARIES, "angle", preset, angle_range, None, {**params, "speed": speed})
+    return Windows(by_speed["net"], by_speed["baseline"], by_angle["net"], by_angle["baseline"])
+
+
+def _gain(window: float, reference: float) -> float:
+    return (window - reference) / reference * 100.0
+
+
+def window_table(
+    preset: str | None = "paper",
+    *,
+    spins: Sequence[float] = DEFAULT_SPINS,
+    angle: float = DEFAULT_ANGLE,
+    speed: float = DEFAULT_SPEED,
+    speed_range: Sequence[float] | None = None,
+    angle_range: Sequence[float] | None = None,
+    **params: Any,
+) -> ToleranceTable:
+    """The paper's Table 2: for each spin rate (rpm), the speed window at launch ``angle`` (deg)
+    and the angle window at launch ``speed`` (m/s), with gains
+    ``(window - window_0) / window_0 * 100`` against the non-rotating ball (``NO_SPIN``: constant
+    C_D 0.508, C_L 0), e.g. ``window_table("paper").row(3200).speed_window_gain_pct``.
+
+    Any model parameter may be overridden by keyword (``method="rk4", step=0.001`` for the
+    paper's integrator). Each row reports whether its four boundary flights stay inside the
+    coefficient model's fitted range and, for those that do not, how they leave it.
+    """
+    if "spin" in params:
+        raise ValueError("spin is set per row: pass spins=[...] instead")
+    spins = [float(s) for s in spins]
+    if not spins:
+        raise ValueError("spins is empty: give at least one spin rate (rpm)")
+    for s in spins:
+        if not math.isfinite(s):
+            raise ValueError(f"spins contains {s!r}: spin rates must be finite (rpm)")
+    common = dict(speed_range=speed_range, angle_range=angle_range, angle=angle, speed=speed)
+    reference = windows(preset, **common, **{**params, **NO_SPIN})
+    rows = []
+    for spin in spins:
+        w = windows(preset, **common, **params, spin=spin)
+        outside = {
+            name: b.validity.describe()
+            for name, b in w.boundary_flights().items()
+            if b.validity.bounded and not b.validity.in_range
+        }
+        rows.append(
+            ToleranceRow(
+                spin=spin,
+                v_net=w.v_net.value,
+                v_baseline=w.v_baseline.value,
+                speed_window=w.speed_window,
+                speed_window_gain_pct=_gain(w.speed_window, reference.speed_window),
+                angle_net=w.angle_net.value,
+                angle_baseline=w.angle_baseline.value,
+                angle_window=w.angle_window,
+                angle_window_gain_pct=_gain(w.angle_window, reference.angle_window),
+                in_range=not outside,
+                outside_range=outside,
+                windows=w,
+            )
+        )
+    resolved = make_scenario(preset, **params)
+    from .parameters import scenario_parameters
+
+    return ToleranceTable(
+        preset=preset,
+        angle=float(angle),
+        speed=float(speed),
+        rows=rows,
+        reference=reference,
+        parameters=scenario_parameters(resolved),
+    )
