@@ -139,3 +139,44 @@ def reference_flight() -> Callable[[dict[str, Any]], Reference]:
 def stepanek_formula() -> Callable[..., tuple[float, float]]:
     """The Stepanek fit written out here: (v, w, K) -> (C_D, C_L)."""
     return stepanek_reference
+
+
+def _entry_point() -> str:
+    """The installed ``spinflight`` console script of the running interpreter's environment."""
+    import shutil
+    import sys
+    from pathlib import Path
+
+    beside = Path(sys.executable).with_name("spinflight")
+    found = str(beside) if beside.exists() else shutil.which("spinflight")
+    assert found, "the spinflight entry point is not installed next to " + sys.executable
+    return found
+
+
+@pytest.fixture(scope="session")
+def spinflight_cli() -> Callable[..., Any]:
+    """Run the installed ``spinflight`` command: (*args) -> subprocess.CompletedProcess (text)."""
+    import subprocess
+
+    exe = _entry_point()
+
+    def run(*args: str, timeout: float = 60) -> subprocess.CompletedProcess:
+        return subprocess.run([exe, *args], capture_output=True, text=True, timeout=timeout)
+
+    return run
+
+
+@pytest.fixture
+def cli_main(capsys: pytest.CaptureFixture[str]) -> Callable[..., tuple[int, str, str]]:
+    """Run ``spinflight.cli.main`` in this process: (*args) -> (exit status, stdout, stderr)."""
+    from spinflight.cli import main
+
+    def run(*args: str) -> tuple[int, str, str]:
+        try:
+            rc = main(list(args))
+        except SystemExit as exc:  # argparse exits on its own errors
+            rc = 0 if exc.code is None else exc.code if isinstance(exc.code, int) else 1
+        out, err = capsys.readouterr()
+        return rc, out, err
+
+    return run
