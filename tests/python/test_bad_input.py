@@ -186,3 +186,55 @@ def test_cli_bad_input_subprocess(case: str, spinflight_cli) -> None:
     args, match = CLI_CASES[case]
     p = spinflight_cli("simulate", *args, "--json")
     check_cli_error(p.returncode, p.stdout, p.stderr, match)
+
+
+# ---------------------------------------------------------------------------------------------
+# Known failures at the time of writing (see the commit message): in-flight overflow, huge axis,
+# and option-parser errors that print the whole usage block before the one-line message.
+
+def test_flight_whose_state_overflows_is_an_error_not_a_landing() -> None:
+    """A launch so fast that RK4's state overflows must not come back as a 'landing' at x = -inf."""
+    try:
+        r = spinflight.simulate(speed=1e200, method="rk4")
+    except ValueError as exc:
+        assert "\n" not in str(exc)
+        return
+    values = [r.landing.t, r.landing.x, r.landing.y, r.landing.z, r.landing.vx, r.landing.vy, r.landing.vz]
+    assert all(math.isfinite(v) for v in values), f"non-finite landing returned: {r.landing}"
+
+
+def test_huge_spin_axis_components_keep_their_direction() -> None:
+    """The axis is a direction: (1e300, 1e300, 0) is the same axis as (1, 1, 0), not 'no spin'."""
+    kw = dict(speed=25, angle=9, spin=2500, method="rk4")
+    big = spinflight.simulate(spin_axis=(1e300, 1e300, 0.0), **kw)
+    unit = spinflight.simulate(spin_axis=(1.0, 1.0, 0.0), **kw)
+    assert big.landing.x == pytest.approx(unit.landing.x, abs=1e-9)
+    assert big.landing.y == pytest.approx(unit.landing.y, abs=1e-9)
+
+
+# Rejected by the option parser itself (types and choices).
+CLI_PARSER_CASES = {
+    "speed-nan": (["--speed", "nan"], ["speed", "nan"]),
+    "mass-inf": (["--mass", "inf"], ["mass", "inf"]),
+    "wind-nan": (["--wind", "nan,0,0"], ["wind", "nan"]),
+    "speed-text": (["--speed", "fast"], ["speed", "fast"]),
+    "aero-unknown": (["--aero", "foo"], ["aero", "foo"]),
+    "method-unknown": (["--method", "euler"], ["method", "euler"]),
+    "contact-unknown": (["--contact", "edge"], ["contact", "edge"]),
+    "unknown-option": (["--bogus", "1"], ["bogus"]),
+}
+
+
+
+
+@pytest.mark.parametrize("case", CLI_PARSER_CASES)
+def test_cli_option_parser_errors_are_one_line(case: str, cli_main) -> None:
+    args, match = CLI_PARSER_CASES[case]
+    rc, out, err = cli_main("simulate", *args, "--json")
+    check_cli_error(rc, out, err, match)
+
+
+def test_cli_option_parser_error_subprocess(spinflight_cli) -> None:
+    args, match = CLI_PARSER_CASES["speed-nan"]
+    p = spinflight_cli("simulate", *args)
+    check_cli_error(p.returncode, p.stdout, p.stderr, match)
