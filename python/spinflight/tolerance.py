@@ -468,3 +468,59 @@ def window_table(
         reference=reference,
         parameters=scenario_parameters(resolved),
     )
+
+
+# ---------------------------------------------------------------------------------------------
+# Figure
+
+
+def plot_table(table: ToleranceTable, path: str) -> None:
+    """Save a figure of ``table`` to ``path``: both windows and their gains against spin rate, and
+    the boundary flights of every row over the court (side view)."""
+    import matplotlib.pyplot as plt
+
+    from .plotting import draw_court
+
+    fig, axes = plt.subplots(2, 2, figsize=(12, 7.5), layout="constrained")
+    spins = np.array([r.spin for r in table.rows])
+    for ax, key, unit, what in (
+        (axes[0, 0], "speed_window", "m/s", f"speed window at {table.angle:g} deg"),
+        (axes[0, 1], "angle_window", "deg", f"angle window at {table.speed:g} m/s"),
+    ):
+        values = np.array([getattr(r, key) for r in table.rows])
+        gains = np.array([getattr(r, key + "_gain_pct") for r in table.rows])
+        ax.plot(spins, values, "o-", lw=1.8)
+        ref = getattr(table.reference, key)
+        ax.axhline(ref, color="0.5", ls="--", lw=1, label=f"no spin (C_D 0.508, C_L 0): {ref:.3f} {unit}")
+        for s, v, g in zip(spins, values, gains):
+            ax.annotate(f"{g:+.1f} %", (s, v), textcoords="offset points", xytext=(0, 7), ha="center", fontsize=8)
+        ax.set_xlabel("spin rate (rpm, topspin)")
+        ax.set_ylabel(f"{what} ({unit})")
+        ax.set_title(what, fontsize=10)
+        ax.grid(alpha=0.3)
+        ax.legend(loc="lower right", fontsize=8)
+        ax.margins(y=0.15)
+    colours = plt.get_cmap("viridis")(np.linspace(0.0, 0.9, len(table.rows)))
+    court = table.parameters
+    for ax, names, fixed in (
+        (axes[1, 0], ("v_net", "v_baseline"), f"speed boundaries at {table.angle:g} deg"),
+        (axes[1, 1], ("angle_net", "angle_baseline"), f"angle boundaries at {table.speed:g} m/s"),
+    ):
+        draw_court(ax, court)
+        xmax, zmax = court["baseline_x"], court["net_height"]
+        for colour, row in zip(colours, table.rows):
+            flights = row.windows.boundary_flights()
+            for name, style in zip(names, ("-", "--")):
+                r = flights[name].flight(output_step=0.005)
+                xmax, zmax = max(xmax, r.landing.x), max(zmax, float(r.z.max()))
+                label = f"{row.spin:g} rpm" if style == "-" else None
+                ax.plot(r.x, r.z, style, color=colour, lw=1.3, label=label)
+        ax.set_xlim(-0.5, xmax * 1.04)
+        ax.set_ylim(-0.1, zmax * 1.4)
+        ax.set_title(f"{fixed} (solid: net, dashed: baseline)", fontsize=10)
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper center", fontsize=8, ncol=3)
+    preset = table.preset or "defaults"
+    fig.suptitle(f"Tolerance windows against spin rate (preset {preset})", fontsize=11)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

@@ -1,0 +1,134 @@
+"""``spinflight tolerance``: the paper's Table 2, speed and angle windows against spin rate."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from ..tolerance import (
+    DEFAULT_ANGLE,
+    DEFAULT_ANGLE_RANGE,
+    DEFAULT_SPEED,
+    DEFAULT_SPEED_RANGE,
+    DEFAULT_SPINS,
+    ToleranceRow,
+    ToleranceTable,
+    window_table,
+)
+from .options import add_model_options, add_output_options, finite_float, float_list, model_params, print_json
+
+
+def _pair(text: str) -> tuple[float, float]:
+    values = float_list(text)
+    if len(values) != 2:
+        raise argparse.ArgumentTypeError(f"{text!r} must be two numbers LOW,HIGH")
+    return values[0], values[1]
+
+
+def register(sub: Any) -> None:
+    p = sub.add_parser(
+        "tolerance",
+        help="speed and angle windows against spin rate (the paper's Table 2)",
+        description="For each spin rate: the launch speeds (at a fixed angle) and launch angles (at "
+        "a fixed speed) between just clearing the net and landing on the baseline, and the gain of "
+        "each window against the non-rotating ball (C_D 0.508, C_L 0).",
+    )
+    add_model_options(p, launch=False)
+    g = p.add_argument_group("tolerance")
+    g.add_argument("--spins", type=float_list, metavar="RPM,...",
+                   default=list(DEFAULT_SPINS), help="spin rates (default 0,800,1400,2000,2600,3200)")
+    g.add_argument("--angle", type=finite_float, default=DEFAULT_ANGLE,
+                   help=f"launch angle of the speed window (deg, default {DEFAULT_ANGLE:g})")
+    g.add_argument("--speed", type=finite_float, default=DEFAULT_SPEED,
+                   help=f"launch speed of the angle window (m/s, default {DEFAULT_SPEED:g})")
+    g.add_argument("--height", type=finite_float, help="launch height of the ball's centre (m)")
+    g.add_argument("--speed-range", type=_pair, metavar="LOW,HIGH",
+                   help="speeds searched for the speed boundaries (m/s, default %g,%g)" % DEFAULT_SPEED_RANGE)
+    g.add_argument("--angle-range", type=_pair, metavar="LOW,HIGH",
+                   help="angles searched for the angle boundaries (deg, default %g,%g)" % DEFAULT_ANGLE_RANGE)
+    add_output_options(p)
+    p.set_defaults(func=run)
+
+
+def _outside(row: ToleranceRow) -> str:
+    """One line: how the row's boundary flights leave the coefficient fit range."""
+    parts = []
+    flights = row.windows.boundary_flights()
+    spin_out = [b.validity for b in flights.values() if b.validity.bounded and not b.validity.spin_in_range]
+    if spin_out:
+        lo, hi = spin_out[0].spin_range  # type: ignore[misc]
+        parts.append(f"spin {row.spin:g} rpm is outside {lo:g}..{hi:g} rpm")
+    for name, b in flights.items():
+        v = b.validity
+        if not v.bounded or v.in_range or v.speed_range is None:
+            continue
+        lo, hi = v.speed_range
+        if v.speed_min < lo or v.speed_max > hi:
+            parts.append(f"{name} air speed {v.speed_min:.2f}..{v.speed_max:.2f} m/s")
+    return "; ".join(parts)
+
+
+def format_table(table: ToleranceTable) -> str:
+    """The table laid out like the paper's Table 2."""
+    p = table.parameters
+    method = p["method"] + (f" h = {p['step']:g} s" if p["method"] == "rk4" else "")
+    a, v = f"{table.angle:g} deg", f"{table.speed:g} m/s"
+    head1 = f"{'':>10}  {'speed at ' + a + ' (m/s)':^36}    {'angle at ' + v + ' (deg)':^36}"
+    head2 = (f"{'spin, rpm':>10}  {'v_net':>8} {'v_base':>8} {'window':>8} {'gain, %':>9}"
+             f"    {'a_net':>8} {'a_base':>8} {'window':>8} {'gain, %':>9}  in fit")
+    lines = [
+        f"Tolerance windows, preset {table.preset or '(none)'} ({p['aero']} coefficients, {method}, "
+        f"launch height {p['height']:g} m, baseline at {p['baseline_x']:g} m)",
+        "",
+        head1,
+        head2,
+        "-" * len(head2),
+    ]
+    for r in table.rows:
+        lines.append(
+            f"{r.spin:>10g}  {r.v_net:8.3f} {r.v_baseline:8.3f} {r.speed_window:8.3f} "
+            f"{r.speed_window_gain_pct:9.1f}    {r.angle_net:8.3f} {r.angle_baseline:8.3f} "
+            f"{r.angle_window:8.3f} {r.angle_window_gain_pct:9.1f}  {'yes' if r.in_range else 'no'}"
+        )
+    ref = table.reference
+    lines += [
+        "-" * len(head2),
+        f"{'no spin':>10}  {ref.v_net.value:8.3f} {ref.v_baseline.value:8.3f} {ref.speed_window:8.3f} "
+        f"{'':>9}    {ref.angle_net.value:8.3f} {ref.angle_baseline.value:8.3f} {ref.angle_window:8.3f}",
+        "",
+        "v_net / a_net: the ball just touches the net top; v_base / a_base: it lands on the baseline.",
+        "gain: window change against the non-rotating ball ('no spin': C_D 0.508, C_L 0).",
+    ]
+    notes = [(r.spin, _outside(r)) for r in table.rows if not r.in_range]
+    if notes:
+        lines.append("Outside the Stepanek fit range (13.6..28 m/s, 800..3250 rpm):")
+        lines += [f"{s:>10g} rpm: {text}" for s, text in notes]
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    params = model_params(args)
+    for name in ("speed", "angle", "spin"):
+        params.pop(name, None)
+    if args.height is not None:
+        params["height"] = args.height
+    table = window_table(
+        args.preset,
+        spins=args.spins,
+        angle=args.angle,
+        speed=args.speed,
+        speed_range=args.speed_range,
+        angle_range=args.angle_range,
+        **params,
+    )
+    if args.plot:
+        from ..tolerance import plot_table
+
+        plot_table(table, args.plot)
+    if args.json:
+        print_json(table.to_dict())
+    else:
+        print(format_table(table))
+        if args.plot:
+            print(f"wrote figure to {args.plot}")
+    return 0
