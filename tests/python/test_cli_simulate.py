@@ -197,3 +197,15 @@ def test_plot_in_process_with_json(tmp_path: Path, cli_main) -> None:
 def test_version(spinflight_cli) -> None:
     p = spinflight_cli("--version")
     assert p.returncode == 0 and spinflight.__version__ in p.stdout
+
+
+def test_cli_runs_as_a_module() -> None:
+    """``python -m spinflight.cli`` is the same command as the entry point."""
+    import subprocess
+    import sys
+
+    p = subprocess.run([sys.executable, "-m", "spinflight.cli", *GH_ARGS, "--json"],
+                       capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0, p.stderr
+    r = spinflight.simulate(preset="gander-hrebicek", speed=25, angle=15, spin=GH_RPM)
+    assert json.loads(p.stdout)["landing"]["x"] == r.landing.x
