@@ -1,0 +1,477 @@
+"""spinflight speed, side by side with what users would otherwise write, from one run.
+
+    python benchmarks/bench_speed.py            # full run, about a minute and a half
+    python benchmarks/bench_speed.py --quick    # fewer repeats and smaller batches
+
+Prints a table of time per flight and landing accuracy for spinflight (RK4 h = 1e-3 and the
+adaptive method, single ``simulate`` calls and batches), a pure-Python scalar RK4 of the same model
+and scipy ``solve_ivp`` DOP853; batch throughput on 1 thread and on all threads; nanoseconds per
+right-hand-side evaluation; the memory of a 1 000 000-launch batch; and the ratios the speed issue
+sets targets for. Every landing point is compared with a DOP853 reference at rtol = atol = 1e-13,
+so that speed is never bought with accuracy. Nothing is asserted: the numbers are for reading.
+
+The pure-Python and scipy baselines below are the same equations as DESIGN.md section 2, written
+here from the formulas as a user would; they are baselines, not part of spinflight.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+
+import spinflight
+from spinflight import _core
+
+try:
+    import scipy
+    from scipy.integrate import solve_ivp
+except ImportError:  # pragma: no cover - the benchmark needs scipy for two of its baselines
+    sys.exit("bench_speed.py needs scipy: pip install scipy")
+
+RPM = 2.0 * math.pi / 60.0
+DEG = math.pi / 180.0
+RK4_STEP = 1e-3
+SCIPY_TOL = 1e-10
+REFERENCE_TOL = 1e-13
+BIG_BATCH = 1_000_000
+
+# Shots ------------------------------------------------------------------------------------------
+
+
+def make_shots(n: int = 20, seed: int = 2026) -> list[dict[str, float]]:
+    """n launches spread over 15-30 m/s, 0-20 deg and -3200..3200 rpm (stratified, shuffled)."""
+    rng = np.random.default_rng(seed)
+    strata = (np.arange(n) + 0.5) / n
+    speed = 15.0 + 15.0 * rng.permutation(strata)
+    angle = 20.0 * rng.permutation(strata)
+    spin = -3200.0 + 6400.0 * rng.permutation(strata)
+    return [
+        {"speed": float(v), "angle": float(a), "spin": float(s)} for v, a, s in zip(speed, angle, spin)
+    ]
+
+
+# The same model in plain Python (floats and math only) --------------------------------------------
+
+
+def python_model(p: dict[str, Any]) -> tuple[Callable[..., tuple[float, ...]], tuple[float, ...], float]:
+    """Right-hand side, initial state and ground height for the resolved parameters ``p``."""
+    d, m = p["diameter"], p["mass"]
+    k = p["density"] * math.pi * d * d / (8.0 * m)
+    g = p["gravity"]
+    wx, wy, wz = p["wind_x"], p["wind_y"], p["wind_z"]
+    el, az = p["angle"] * DEG, p["azimuth"] * DEG
+    ax_, ay_, az_ = p["spin_axis_x"], p["spin_axis_y"], p["spin_axis_z"]
+    if ax_ == 0.0 and ay_ == 0.0 and az_ == 0.0:
+        ax_, ay_, az_ = -math.sin(az), math.cos(az), 0.0  # topspin axis: z_hat x launch direction
+    norm = math.sqrt(ax_ * ax_ + ay_ * ay_ + az_ * az_)
+    ox, oy, oz = (p["spin"] * RPM * c / norm for c in (ax_, ay_, az_))
+    w = math.sqrt(ox * ox + oy * oy + oz * oz) * 0.5 * d
+    constant = p["aero"] == "constant"
+    big_k, cd_scale, cl_scale = p["stepanek_k"], p["cd_scale"], p["cl_scale"]
+
+    def rhs(x: float, y: float, z: float, vx: float, vy: float, vz: float) -> tuple[float, ...]:
+        ux, uy, uz = vx - wx, vy - wy, vz - wz
+        v = math.sqrt(ux * ux + uy * uy + uz * uz)
+        if constant:
+            cd, cl = p["cd"], p["cl"]
+        elif w > 0.0:
+            r = v / w
+            cd = cd_scale * (0.508 + (big_k + 4.196 * r**2.5) ** -0.4)
+            cl = cl_scale / (2.022 + 0.981 * r)
+        else:
+            cd, cl = cd_scale * 0.508, 0.0
+        f = k * cd * v
+        ax, ay, az = -f * ux, -f * uy, -f * uz
+        nx, ny, nz = oy * uz - oz * uy, oz * ux - ox * uz, ox * uy - oy * ux
+        nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+        if cl != 0.0 and nn > 0.0:
+            fl = k * cl * v * v / nn
+            ax, ay, az = ax + fl * nx, ay + fl * ny, az + fl * nz
+        return vx, vy, vz, ax, ay, az - g
+
+    speed = p["speed"]
+    y0 = (0.0, 0.0, p["height"], speed * math.cos(el) * math.cos(az),
+          speed * math.cos(el) * math.sin(az), speed * math.sin(el))
+    ground = 0.5 * d if p["contact"] == "surface" else 0.0
+    return rhs, y0, ground
+
+
+def rk4_step(rhs: Callable[..., tuple[float, ...]], s: tuple[float, ...], h: float) -> tuple[float, ...]:
+    """One classic RK4 step of the six-component state, written out on floats."""
+    x, y, z, vx, vy, vz = s
+    a = rhs(x, y, z, vx, vy, vz)
+    hh = 0.5 * h
+    b = rhs(x + hh * a[0], y + hh * a[1], z + hh * a[2], vx + hh * a[3], vy + hh * a[4], vz + hh * a[5])
+    c = rhs(x + hh * b[0], y + hh * b[1], z + hh * b[2], vx + hh * b[3], vy + hh * b[4], vz + hh * b[5])
+    e = rhs(x + h * c[0], y + h * c[1], z + h * c[2], vx + h * c[3], vy + h * c[4], vz + h * c[5])
+    h6 = h / 6.0
+    return tuple(s[i] + h6 * (a[i] + 2.0 * (b[i] + c[i]) + e[i]) for i in range(6))
+
+
+def python_rk4_landing(p: dict[str, Any], h: float = RK4_STEP) -> tuple[float, float]:
+    """(t, x) of ground contact: fixed-step RK4, then the root of z inside the last step.
+
+    The root is found on a partial RK4 step from the start of the step (the same interpolant
+    spinflight uses for RK4), by the Illinois variant of the secant method.
+    """
+    rhs, s, ground = python_model(p)
+    t_max = p["max_time"]
+    n = 0
+    while True:
+        s1 = rk4_step(rhs, s, h)
+        n += 1
+        if s1[2] < ground and s1[5] < 0.0:
+            break
+        s = s1
+        if n * h > t_max:
+            raise RuntimeError("pure-Python RK4: no landing within max_time")
+    t0 = (n - 1) * h
+    lo, hi = 0.0, h
+    g_lo, g_hi = s[2] - ground, s1[2] - ground
+    side = 0
+    dt = hi
+    for _ in range(100):
+        dt = hi - g_hi * (hi - lo) / (g_hi - g_lo)
+        g = rk4_step(rhs, s, dt)[2] - ground
+        if g == 0.0 or hi - lo < 1e-15:
+            break
+        if (g > 0.0) == (g_lo > 0.0):
+            lo, g_lo = dt, g
+            if side == -1:
+                g_hi *= 0.5
+            side = -1
+        else:
+            hi, g_hi = dt, g
+            if side == 1:
+                g_lo *= 0.5
+            side = 1
+        if abs(g) < 1e-14:
+            break
+    return t0 + dt, rk4_step(rhs, s, dt)[0]
+
+
+# scipy solve_ivp DOP853 on the same model ---------------------------------------------------------
+
+
+def scipy_landing(p: dict[str, Any], tol: float) -> tuple[float, float, int]:
+    """(t, x, right-hand-side evaluations) of ground contact from solve_ivp DOP853."""
+    rhs, y0, ground = python_model(p)
+
+    def fun(_t: float, y: np.ndarray) -> tuple[float, ...]:
+        return rhs(*y.tolist())
+
+    def hit_ground(_t: float, y: np.ndarray) -> float:
+        return y[2] - ground
+
+    hit_ground.terminal = True  # type: ignore[attr-defined]
+    hit_ground.direction = -1  # type: ignore[attr-defined]
+    sol = solve_ivp(fun, (0.0, p["max_time"]), y0, method="DOP853", rtol=tol, atol=tol,
+                    events=hit_ground)
+    if sol.status != 1:
+        raise RuntimeError(f"scipy DOP853: no landing ({sol.message})")
+    return float(sol.t_events[0][0]), float(sol.y_events[0][0][0]), int(sol.nfev)
+
+
+# Timing helpers ---------------------------------------------------------------------------------
+
+
+def per_call(fn: Callable[[], Any], calls: int, repeats: int) -> float:
+    """Median over ``repeats`` of the mean wall time of ``calls`` back-to-back calls (s)."""
+    fn()  # warm up: first-call costs are not what a user pays per flight
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(calls):
+            fn()
+        times.append((time.perf_counter() - t0) / calls)
+    return statistics.median(times)
+
+
+def wall(fn: Callable[[], Any], repeats: int) -> tuple[float, Any]:
+    """Median wall time (s) of ``repeats`` calls, and the last result."""
+    out = None
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), out
+
+
+@dataclass
+class Row:
+    """One line of the per-flight table."""
+
+    name: str
+    seconds: float  # per flight
+    errors: list[float]  # |x - x_ref| per shot (m)
+    rhs: float | None = None  # right-hand-side evaluations per flight (median)
+
+    @property
+    def max_error(self) -> float:
+        return max(self.errors)
+
+    @property
+    def median_error(self) -> float:
+        return statistics.median(self.errors)
+
+
+def fmt_time(s: float) -> str:
+    if s >= 1.0:
+        return f"{s:8.3f} s "
+    if s >= 1e-3:
+        return f"{s * 1e3:8.3f} ms"
+    if s >= 1e-6:
+        return f"{s * 1e6:8.2f} us"
+    return f"{s * 1e9:8.1f} ns"
+
+
+# The 1M-launch memory measurement runs in a fresh interpreter -----------------------------------
+
+MEMORY_PROBE = r"""
+import resource, sys, time
+import numpy as np
+import spinflight
+
+def peak_mb():
+    # Linux keeps the parent's high-water mark across fork + exec in ru_maxrss, so a child
+    # started from a big process reports the parent's size; VmHWM belongs to this process only.
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return float(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return rss / 2**20 if sys.platform == "darwin" else rss / 1024.0
+
+spinflight.simulate_batch(speed=[20.0, 25.0], angle=10.0, spin=2000.0)  # load and warm up
+n = int(sys.argv[1])
+base = peak_mb()
+rng = np.random.default_rng(7)
+speed = rng.uniform(15.0, 30.0, n)
+angle = rng.uniform(0.0, 20.0, n)
+spin = rng.uniform(-3200.0, 3200.0, n)
+inputs = (speed.nbytes + angle.nbytes + spin.nbytes) / 2**20
+t0 = time.perf_counter()
+result = spinflight.simulate_batch(speed=speed, angle=angle, spin=spin, threads=None)
+seconds = time.perf_counter() - t0
+landed = int(result.landed.sum())
+print(base, peak_mb(), inputs, seconds, landed, result.threads)
+"""
+
+
+def memory_of_big_batch(n: int) -> dict[str, float]:
+    """Peak-RSS growth (MB) of a fresh process running one n-launch batch, over its own baseline.
+
+    The baseline is taken after imports and a warm-up, before the inputs are made, so the growth
+    counts the input arrays, the result arrays and anything the engine allocates.
+    """
+    out = subprocess.run([sys.executable, "-c", MEMORY_PROBE, str(n)], check=True,
+                         capture_output=True, text=True).stdout.split()
+    base, peak, inputs, seconds, landed, threads = (float(v) for v in out)
+    return {"base": base, "peak": peak, "growth": peak - base, "inputs": inputs,
+            "seconds": seconds, "landed": landed, "threads": threads}
+
+
+# The run ----------------------------------------------------------------------------------------
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--quick", action="store_true", help="fewer repeats and smaller batches")
+    args = parser.parse_args(argv)
+    quick = args.quick
+    repeats = 3 if quick else 5
+    batch_n = 40_000 if quick else 200_000
+    rk4_batch_n = 2_000 if quick else 10_000
+
+    started = time.perf_counter()
+    shots = make_shots()
+    params = [spinflight.simulate(**shot).parameters for shot in shots]  # resolved, paper preset
+    n_cpu = os.cpu_count() or 1
+    load = os.getloadavg()
+
+    # Reference landing points.
+    ref_x = [scipy_landing(p, REFERENCE_TOL)[1] for p in params]
+
+    def errors_of(xs: list[float]) -> list[float]:
+        return [abs(x - r) for x, r in zip(xs, ref_x)]
+
+    rows: list[Row] = []
+
+    # spinflight single simulate() calls, call overhead and result arrays included.
+    def single(name: str, calls: int, **extra: Any) -> Row:
+        times, xs, rhs = [], [], []
+        for shot in shots:
+            times.append(per_call(lambda: spinflight.simulate(**shot, **extra), calls, repeats))
+            r = spinflight.simulate(**shot, **extra)
+            xs.append(r.landing.x)
+            rhs.append(r.rhs_evaluations)
+        return Row(name, statistics.median(times), errors_of(xs), statistics.median(rhs))
+
+    rk4_row = single("spinflight rk4 h=1e-3, simulate()", 5 if quick else 10, method="rk4", step=RK4_STEP)
+    rows.append(rk4_row)
+    adaptive_row = single("spinflight adaptive (rtol=atol=1e-10), simulate()", 20 if quick else 50)
+    rows.append(adaptive_row)
+
+    # scipy DOP853 at the issue's tolerance, and pure-Python RK4.
+    scipy_times, scipy_x, scipy_rhs = [], [], []
+    for p in params:
+        scipy_times.append(per_call(lambda: scipy_landing(p, SCIPY_TOL), 1, repeats))
+        _, x, nfev = scipy_landing(p, SCIPY_TOL)
+        scipy_x.append(x)
+        scipy_rhs.append(nfev)
+    scipy_row = Row("scipy solve_ivp DOP853 rtol=atol=1e-10", statistics.median(scipy_times),
+                    errors_of(scipy_x), statistics.median(scipy_rhs))
+
+    # The loosest spinflight tolerance at least as accurate as scipy (worst shot against worst).
+    matched_tol = 1e-10
+    matched_row = adaptive_row
+    for tol in (1e-11, 1e-12, 1e-13):
+        if matched_row.max_error <= scipy_row.max_error:
+            break
+        matched_tol = tol
+        matched_row = single(f"spinflight adaptive (rtol=atol={tol:g}), simulate()", 20 if quick else 50,
+                             rtol=tol, atol=tol)
+        rows.append(matched_row)
+
+    py_times, py_x = [], []
+    for p in params:
+        py_times.append(per_call(lambda: python_rk4_landing(p), 1, max(1, repeats - 2)))
+        py_x.append(python_rk4_landing(p)[1])
+    python_row = Row("pure-Python scalar RK4 h=1e-3", statistics.median(py_times), errors_of(py_x),
+                     rk4_row.rhs)
+
+    # Batches: the same shots, tiled.
+    def batch(n: int, threads: int | None, **extra: Any) -> tuple[float, spinflight.BatchResult]:
+        reps = -(-n // len(shots))
+        cols = {k: np.tile([s[k] for s in shots], reps)[:n] for k in ("speed", "angle", "spin")}
+        seconds, result = wall(lambda: spinflight.simulate_batch(threads=threads, **cols, **extra),
+                               max(1, repeats - 2))
+        return seconds, result
+
+    def batch_errors(result: spinflight.BatchResult) -> list[float]:
+        return errors_of([float(x) for x in result.landing.x[: len(shots)]])
+
+    batch_rows: dict[tuple[str, int | None], tuple[float, spinflight.BatchResult]] = {}
+    tol_extra: dict[str, Any] = {} if matched_tol == 1e-10 else {"rtol": matched_tol, "atol": matched_tol}
+    for threads in (1, 2, None):
+        batch_rows[("adaptive", threads)] = batch(batch_n, threads, **tol_extra)
+    for threads in (1, None):
+        batch_rows[("rk4", threads)] = batch(rk4_batch_n, threads, method="rk4", step=RK4_STEP)
+
+    tol_name = f"rtol=atol={matched_tol:g}"
+    for (method, threads), (seconds, result) in batch_rows.items():
+        n = len(result)
+        label = f"{result.threads} threads" if threads is None else f"{threads} thread" + ("s" if threads > 1 else "")
+        if threads is None:
+            label = f"all ({result.threads}) threads"
+        what = f"adaptive {tol_name}" if method == "adaptive" else "rk4 h=1e-3"
+        rows.append(Row(f"spinflight batch {what}, {label}", seconds / n, batch_errors(result),
+                        matched_row.rhs if method == "adaptive" else rk4_row.rhs))
+    rows.append(python_row)
+    rows.append(scipy_row)
+
+    # Right-hand side cost.
+    scenario = spinflight.make_scenario(**shots[0])
+    state = _core.initial_state(scenario)
+    ns_derivative = per_call(lambda: _core.derivative(scenario, state), 2000, repeats) * 1e9
+    ns_core_timer = None
+    if hasattr(_core, "time_rhs"):
+        ns_core_timer = _core.time_rhs(scenario, 2_000_000 if not quick else 500_000) * 1e9
+    rhs0, y0, _ = python_model(params[0])
+    ns_python_rhs = per_call(lambda: rhs0(*y0), 5000, repeats) * 1e9
+    t_rk4_batch1 = batch_rows[("rk4", 1)][0] / len(batch_rows[("rk4", 1)][1])
+    rk4_rhs_total = sum(spinflight.simulate(**s, method="rk4", step=RK4_STEP).rhs_evaluations for s in shots)
+    ns_rk4_batch = t_rk4_batch1 / (rk4_rhs_total / len(shots)) * 1e9
+    ns_rk4_single = rk4_row.seconds / rk4_row.rhs * 1e9  # type: ignore[operator]
+
+    # Memory of a 1M batch.
+    mem = memory_of_big_batch(BIG_BATCH)
+
+    # ---- Print -------------------------------------------------------------------------------
+    print("spinflight speed benchmark" + (" (--quick)" if quick else ""))
+    print(f"  spinflight {getattr(spinflight, '__version__', '?')}, Python {platform.python_version()}, "
+          f"numpy {np.__version__}, scipy {scipy.__version__}, {platform.machine()}, {n_cpu} logical CPUs, "
+          f"load average {load[0]:.2f} at start")
+    print(f"  {len(shots)} shots (paper preset, no wind): 15-30 m/s, 0-20 deg, -3200..3200 rpm; "
+          f"times are medians over the shots of the median of {repeats} repeats")
+    print(f"  landing error = |x_land - x_ref| against scipy DOP853 at rtol=atol={REFERENCE_TOL:g}; "
+          "batch rows are the same shots tiled")
+    print()
+    w = max(len(r.name) for r in rows)
+    head = f"  {'method':<{w}}  {'time/flight':>11}  {'flights/s':>11}  {'RHS/flight':>10}  {'x err max':>9}  {'x err median':>12}"
+    print(head)
+    print("  " + "-" * (len(head) - 2))
+    for r in rows:
+        rhs = f"{r.rhs:10.0f}" if r.rhs is not None else f"{'':10}"
+        print(f"  {r.name:<{w}}  {fmt_time(r.seconds):>11}  {1.0 / r.seconds:11,.0f}  {rhs}  "
+              f"{r.max_error:9.1e}  {r.median_error:12.1e}")
+    print()
+    print("  right-hand side (one evaluation of dy/dt)")
+    print(f"    _core.derivative called from a Python loop (upper bound, call overhead) {ns_derivative:9.1f} ns")
+    if ns_core_timer is not None:
+        print(f"    _core.time_rhs (timed inside C++)                                       {ns_core_timer:9.1f} ns")
+    else:
+        print("    _core.time_rhs (timed inside C++)                                       not available")
+    print(f"    rk4 batch, 1 thread: time per flight / RHS per flight (incl. stepping)  {ns_rk4_batch:9.1f} ns")
+    print(f"    rk4 simulate(): time per flight / RHS per flight (incl. call, arrays)   {ns_rk4_single:9.1f} ns")
+    print(f"    pure-Python scalar RHS, per call                                        {ns_python_rhs:9.1f} ns")
+    print()
+    print(f"  batch of {BIG_BATCH:,} launches in a fresh process (adaptive, all threads)")
+    print(f"    peak RSS {mem['peak']:.1f} MB, baseline before the batch {mem['base']:.1f} MB -> "
+          f"{mem['growth']:.1f} MB for the batch (of which {mem['inputs']:.1f} MB are the three input arrays)")
+    print(f"    {mem['seconds']:.2f} s on {mem['threads']:.0f} threads = {mem['landed'] / mem['seconds']:,.0f} "
+          f"landings/s ({mem['landed']:,.0f} of {BIG_BATCH:,} landed)")
+    print()
+
+    t_b1 = batch_rows[("adaptive", 1)][0] / len(batch_rows[("adaptive", 1)][1])
+    t_b2 = batch_rows[("adaptive", 2)][0] / len(batch_rows[("adaptive", 2)][1])
+    res_all = batch_rows[("adaptive", None)][1]
+    t_ball = batch_rows[("adaptive", None)][0] / len(res_all)
+    landings_all = float(res_all.landed.sum()) / batch_rows[("adaptive", None)][0]
+    # Per-flight accuracy of the flights being compared with scipy.
+    acc_note = (f"max x err {matched_row.max_error:.1e} vs scipy {scipy_row.max_error:.1e} m"
+                f" ({tol_name})")
+    targets = [
+        ("RK4 h=1e-3 simulate() vs pure-Python RK4, per flight", python_row.seconds / rk4_row.seconds,
+         ">= 40x", python_row.seconds / rk4_row.seconds >= 40, "x"),
+        (f"adaptive batch (all {res_all.threads} threads) vs scipy DOP853, per flight", scipy_row.seconds / t_ball,
+         ">= 300x", scipy_row.seconds / t_ball >= 300 and matched_row.max_error <= scipy_row.max_error, "x"),
+        ("adaptive batch (1 thread) vs scipy DOP853, per flight", scipy_row.seconds / t_b1,
+         "(per core)", None, "x"),
+        ("adaptive simulate() vs scipy DOP853, per flight", scipy_row.seconds / matched_row.seconds,
+         ">= 100x", scipy_row.seconds / matched_row.seconds >= 100 and matched_row.max_error <= scipy_row.max_error,
+         "x"),
+        (f"batch landings/s, all ({res_all.threads}) threads", landings_all, ">= 200000",
+         landings_all >= 200_000, ""),
+        ("batch speedup 1 -> 2 threads", t_b1 / t_b2, ">= 1.7x", t_b1 / t_b2 >= 1.7, "x"),
+        (f"memory of a {BIG_BATCH:,}-launch batch (MB)", mem["growth"], "< 200 MB", mem["growth"] < 200, ""),
+    ]
+    tw = max(len(t[0]) for t in targets)
+    print(f"  {'target (speed issue)':<{tw}}  {'measured':>12}  {'target':>11}  verdict")
+    print("  " + "-" * (tw + 36))
+    for name, value, target, ok, unit in targets:
+        shown = f"{value:,.1f}{unit}" if value < 1e4 else f"{value:,.0f}{unit}"
+        verdict = "" if ok is None else ("met" if ok else "NOT MET")
+        print(f"  {name:<{tw}}  {shown:>12}  {target:>11}  {verdict}")
+    print(f"  accuracy of the adaptive flights compared with scipy: {acc_note}")
+    print(f"\n  total benchmark time {time.perf_counter() - started:.1f} s, "
+          f"load average {os.getloadavg()[0]:.2f} at the end")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
