@@ -1,0 +1,54 @@
+"""Tracked flights against the model (DESIGN.md section 5, the paper's optical-tracking loop).
+
+Read a video-analysis export, estimate the launch from it, run the model from that launch and
+measure the deviations, and fit uncertain parameters with standard errors::
+
+    from spinflight import tracking
+    flight = tracking.read_flight("throw.txt")          # Logger Pro, Tracker or plain CSV
+    cmp = tracking.compare(flight, spin=2000)             # max_dx, max_dz, their %, rms
+    result = tracking.fit(flight, free=["spin", "speed", "angle", "t0"])
+    result.value("spin"), result.stderr("spin")
+"""
+
+from __future__ import annotations
+
+from .compare import Comparison, Deviations, compare
+from .fit import AERO, PER_FLIGHT, FitParameter, FitResult, fit
+from .initial_state import InitialState, fit_initial_state, initial_state, paper_initial_state
+from .model import ModelStates, model_states
+from .readers import (
+    TrackedFlight,
+    TrackingFileError,
+    parse_flight,
+    read_flight,
+    write_csv,
+    write_logger_pro,
+    write_tracker,
+)
+from .synthetic import SyntheticFlight, synthetic_flight
+
+__all__ = [
+    "AERO",
+    "PER_FLIGHT",
+    "Comparison",
+    "Deviations",
+    "FitParameter",
+    "FitResult",
+    "InitialState",
+    "ModelStates",
+    "SyntheticFlight",
+    "TrackedFlight",
+    "TrackingFileError",
+    "compare",
+    "fit",
+    "fit_initial_state",
+    "initial_state",
+    "model_states",
+    "paper_initial_state",
+    "parse_flight",
+    "read_flight",
+    "synthetic_flight",
+    "write_csv",
+    "write_logger_pro",
+    "write_tracker",
+]
