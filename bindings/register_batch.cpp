@@ -1,8 +1,13 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <chrono>
+#include <optional>
+#include <thread>
+
 #include "register.hpp"
 #include "spinflight/batch.hpp"
+#include "spinflight/dynamics.hpp"
 
 namespace py = pybind11;
 
@@ -11,7 +16,9 @@ namespace spinflight::python {
 void register_batch(py::module_& m) {
     m.def(
         "simulate_batch",
-        [](const Scenario& base, const py::dict& columns, unsigned threads) {
+        [](const Scenario& base, const py::dict& columns, unsigned threads,
+           std::optional<py::array_t<double, py::array::c_style | py::array::forcecast>> sample_times,
+           py::object progress) {
             // Keep the converted arrays alive while the threads read them.
             std::vector<py::array_t<double, py::array::c_style | py::array::forcecast>> arrays;
             std::vector<BatchColumn> cols;
@@ -43,10 +50,54 @@ void register_batch(py::module_& m) {
             BatchOutput o{status.mutable_data(), steps.mutable_data(), ptr[0], ptr[1], ptr[2],
                           ptr[3], ptr[4], ptr[5], ptr[6], ptr[7], ptr[8], ptr[9], ptr[10],
                           ptr[11], ptr[12], ptr[13], ptr[14], in_range.mutable_data()};
+            py::array_t<double> samples;
+            if (sample_times) {
+                if (sample_times->ndim() != 1) throw py::value_error("sample_times must be 1-D");
+                const auto m = sample_times->size();
+                samples = py::array_t<double>({rows, static_cast<py::ssize_t>(m), static_cast<py::ssize_t>(6)});
+                o.sample_times = sample_times->data();
+                o.sample_count = static_cast<std::size_t>(m);
+                o.samples = samples.mutable_data();
+                out["samples"] = samples;
+            }
             BatchReport report;
-            {
+            if (progress.is_none()) {
                 py::gil_scoped_release release;
                 report = run_batch(base, cols, o, threads);
+            } else {
+                // The batch runs on its own threads; this thread reports progress every 0.1 s.
+                std::atomic<std::size_t> done{0};
+                std::atomic<bool> finished{false};
+                std::exception_ptr failure;
+                std::thread runner([&]() {
+                    try {
+                        report = run_batch(base, cols, o, threads, &done);
+                    } catch (...) {
+                        failure = std::current_exception();
+                    }
+                    finished = true;
+                });
+                std::optional<py::error_already_set> callback_error;
+                while (!finished) {
+                    {
+                        py::gil_scoped_release release;
+                        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+                    }
+                    if (!callback_error) {
+                        try {
+                            progress(done.load(), static_cast<std::size_t>(rows));
+                        } catch (py::error_already_set& e) {
+                            callback_error.emplace(std::move(e));
+                        }
+                    }
+                }
+                {
+                    py::gil_scoped_release release;
+                    runner.join();
+                }
+                if (failure) std::rethrow_exception(failure);
+                if (callback_error) throw *callback_error;
+                progress(done.load(), static_cast<std::size_t>(rows));
             }
             out["status"] = status;
             out["steps"] = steps;
@@ -56,7 +107,25 @@ void register_batch(py::module_& m) {
             return out;
         },
         py::arg("scenario"), py::arg("columns"), py::arg("threads") = 0,
-        "Run many flights; columns maps parameter names to 1-D arrays (length 1 or n).");
+        py::arg("sample_times") = py::none(), py::arg("progress") = py::none(),
+        "Run many flights; columns maps parameter names to 1-D arrays (length 1 or n). "
+        "progress(done, total) is called about every 0.1 s when given.");
+
+    m.def(
+        "time_rhs",
+        [](const Scenario& s, std::size_t evaluations) {
+            // Seconds per right-hand-side evaluation along a dependent chain, as in integration:
+            // each evaluation's input depends on the previous output.
+            const Dynamics f(s);
+            State y = initial_state(s);
+            const auto t0 = std::chrono::steady_clock::now();
+            for (std::size_t i = 0; i < evaluations; ++i) y += 1e-7 * f(y);
+            const auto t1 = std::chrono::steady_clock::now();
+            if (!std::isfinite(y[0])) throw std::runtime_error("time_rhs diverged");
+            return std::chrono::duration<double>(t1 - t0).count() / static_cast<double>(evaluations);
+        },
+        py::arg("scenario"), py::arg("evaluations") = 1000000,
+        py::call_guard<py::gil_scoped_release>());
 }
 
 }  // namespace spinflight::python

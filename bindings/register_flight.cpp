@@ -15,10 +15,8 @@ namespace {
 
 py::object event_to_python(const EventPoint& e) {
     if (!e.found) return py::none();
-    py::dict d;
-    d["t"] = e.t;
-    d["state"] = py::array_t<double>(6, e.y.data());
-    return d;
+    // (t, x, y, z, vx, vy, vz) as plain floats: cheaper to unpack than a small array.
+    return py::make_tuple(e.t, e.y[0], e.y[1], e.y[2], e.y[3], e.y[4], e.y[5]);
 }
 
 py::dict validity_to_python(const Validity& v) {

@@ -27,6 +27,15 @@ void register_scenario(py::module_& m) {
                  return "";
              })
         .def("validate", &validate)
+        .def("to_dict",
+             [](const Scenario& s) {
+                 py::dict d;
+                 for (const auto& p : parameter_table()) d[p.name] = s.*p.member;
+                 d["aero"] = to_string(s.aero);
+                 d["contact"] = to_string(s.contact);
+                 d["method"] = to_string(s.method);
+                 return d;
+             })
         .def("copy", [](const Scenario& s) { return Scenario(s); })
         .def("__copy__", [](const Scenario& s) { return Scenario(s); })
         .def("__deepcopy__", [](const Scenario& s, py::dict) { return Scenario(s); });

@@ -71,9 +71,13 @@ void write_invalid(const BatchOutput& out, std::size_t i) {
 }  // namespace
 
 BatchReport run_batch(const Scenario& base, const std::vector<BatchColumn>& columns,
-                      const BatchOutput& out, unsigned threads) {
+                      const BatchOutput& out, unsigned threads, std::atomic<std::size_t>* done) {
     BatchReport report;
     report.rows = batch_rows(columns);
+    for (std::size_t k = 1; out.samples != nullptr && k < out.sample_count; ++k) {
+        if (!(out.sample_times[k] >= out.sample_times[k - 1]))
+            throw InvalidParameter("sample_times", "sample_times must be finite and non-decreasing");
+    }
     std::vector<ResolvedColumn> resolved;
     for (const auto& c : columns)
         resolved.push_back({parameter_info(c.name).member, c.data, c.size == 1});
@@ -98,14 +102,22 @@ BatchReport run_batch(const Scenario& base, const std::vector<BatchColumn>& colu
                 for (const auto& c : resolved) s.*c.member = c.data[c.broadcast ? 0 : i];
                 try {
                     FlightStepper stepper(s);
+                    if (out.samples != nullptr)
+                        sample_states(stepper, out.sample_times, out.sample_count,
+                                      out.samples + 6 * out.sample_count * i);
                     stepper.run();
                     write_row(out, i, stepper.state(), stepper.net_top());
                 } catch (const InvalidParameter& e) {
                     write_invalid(out, i);
+                    if (out.samples != nullptr) {
+                        double* o = out.samples + 6 * out.sample_count * i;
+                        std::fill(o, o + 6 * out.sample_count, std::numeric_limits<double>::quiet_NaN());
+                    }
                     std::lock_guard<std::mutex> lock(error_mutex);
                     report.errors.emplace_back(i, e.what());
                 }
             }
+            if (done != nullptr) done->fetch_add(end - begin, std::memory_order_relaxed);
         }
     };
     if (n_threads == 1) {

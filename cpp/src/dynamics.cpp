@@ -40,6 +40,12 @@ Dynamics::Dynamics(const Scenario& s)
       gravity_(0.0, 0.0, -s.gravity),
       wind_(s.wind_x, s.wind_y, s.wind_z),
       omega_(spin_vector(s)),
-      surface_speed_(omega_.norm() * 0.5 * s.diameter) {}
+      surface_speed_(omega_.norm() * 0.5 * s.diameter),
+      stepanek_(s.aero == AeroModel::stepanek),
+      stepanek_k_(s.stepanek_k),
+      cd_scale_(s.cd_scale),
+      cl_scale_(s.cl_scale),
+      inv_surface_speed_(surface_speed_ > 0.0 ? 1.0 / surface_speed_ : 0.0),
+      inv_surface_speed_52_(surface_speed_ > 0.0 ? std::pow(surface_speed_, -2.5) : 0.0) {}
 
 }  // namespace spinflight

@@ -40,7 +40,7 @@ FlightStepper::FlightStepper(const Scenario& s, double t_start)
     st_.y_prev = st_.y = initial_state(s);
     st_.f = dynamics_(st_.y);
     st_.rhs_evaluations = 1;
-    st_.h_next = s.step;
+    st_.h_next = s.method == Method::adaptive ? initial_step() : s.step;
     const ValidityRange range = validity_range(s);
     Validity& v = st_.validity;
     v.bounded = range.bounded;
@@ -54,6 +54,30 @@ FlightStepper::FlightStepper(const Scenario& s, double t_start)
         st_.status = Status::landed;
         st_.landing = {true, t_start, st_.y};
     }
+}
+
+double FlightStepper::initial_step() {
+    // Starting-step heuristic of Hairer, Nørsett & Wanner (Solving ODEs I, II.4): an explicit
+    // Euler probe estimates the second derivative, and h is chosen so that a fifth-order error
+    // term meets the tolerance. Saves the several rejected or tiny steps a fixed guess costs.
+    const State& y0 = st_.y;
+    const State& f0 = st_.f;
+    auto norm = [&](const State& v) {
+        double sum = 0.0;
+        for (int i = 0; i < 6; ++i) {
+            const double r = v[i] / (scenario_.atol + scenario_.rtol * std::abs(y0[i]));
+            sum += r * r;
+        }
+        return std::sqrt(sum / 6.0);
+    };
+    const double d0 = norm(y0), d1 = norm(f0);
+    double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
+    h0 = std::min(h0, scenario_.max_time);
+    const State f1 = rhs(y0 + h0 * f0);
+    const double d2 = norm(f1 - f0) / h0;
+    const double dmax = std::max(d1, d2);
+    const double h1 = dmax <= 1e-15 ? std::max(1e-6, 1e-3 * h0) : std::pow(0.01 / dmax, 0.2);
+    return std::min({100.0 * h0, h1, scenario_.max_time});
 }
 
 bool FlightStepper::try_step(double& t1, State& y1) {
@@ -172,6 +196,31 @@ void FlightStepper::advance_to(double t) {
 
 void FlightStepper::run() {
     while (!finished()) step();
+}
+
+void sample_states(FlightStepper& stepper, const double* times, std::size_t count, double* out) {
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    for (std::size_t k = 0; k < count; ++k) {
+        if (!std::isfinite(times[k]) || (k > 0 && times[k] < times[k - 1])) {
+            throw InvalidParameter("sample_times", "sample_times must be finite and non-decreasing (entry " +
+                                                       std::to_string(k) + " is " +
+                                                       std::to_string(times[k]) + ")");
+        }
+    }
+    const double t_start = stepper.state().t_start;
+    for (std::size_t k = 0; k < count; ++k) {
+        const double t = times[k];
+        double* o = out + 6 * k;
+        stepper.advance_to(t);
+        const StepperState& st = stepper.state();
+        const bool after_contact = st.status == Status::landed && t > st.landing.t;
+        if (t < t_start || t > st.t || after_contact) {
+            for (int i = 0; i < 6; ++i) o[i] = nan;
+            continue;
+        }
+        const State y = stepper.state_at(t);
+        for (int i = 0; i < 6; ++i) o[i] = y[i];
+    }
 }
 
 std::string describe_end(const Scenario& s, const StepperState& st) {

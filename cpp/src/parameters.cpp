@@ -78,7 +78,7 @@ const std::vector<ParameterInfo>& parameter_table() {
         {"net_height", "m", "height of the net top", 0, inf, true, false, &Scenario::net_height},
         {"baseline_x", "m", "distance from the launch point to the far baseline", 0, inf, false,
          false, &Scenario::baseline_x},
-        {"step", "s", "RK4 step (first trial step of the adaptive method)", 0, 1, false, true,
+        {"step", "s", "RK4 step", 0, 1, false, true,
          &Scenario::step},
         {"rtol", "1", "relative tolerance of the adaptive method", 1e-15, 1, true, false,
          &Scenario::rtol},

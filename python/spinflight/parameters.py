@@ -96,9 +96,7 @@ def make_scenario(preset: str | None = "paper", **params: Any) -> _core.Scenario
 
 def scenario_parameters(scenario: _core.Scenario) -> dict[str, Any]:
     """Every parameter of a scenario, by name (numbers and words)."""
-    out: dict[str, Any] = {name: scenario.get(name) for name in NUMERIC}
-    out.update({name: scenario.get_choice(name) for name in CHOICES})
-    return out
+    return dict(scenario.to_dict())
 
 
 def spin_rpm_for_surface_speed(surface_speed: float, diameter: float) -> float:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -41,11 +42,9 @@ class Event:
         return np.array([self.vx, self.vy, self.vz])
 
     @classmethod
-    def from_core(cls, raw: dict[str, Any] | None) -> Event | None:
-        if raw is None:
-            return None
-        s = raw["state"]
-        return cls(float(raw["t"]), *(float(v) for v in s))
+    def from_core(cls, raw: tuple[float, ...] | None) -> Event | None:
+        """From the core's (t, x, y, z, vx, vy, vz) tuple; None stays None."""
+        return None if raw is None else cls(*raw)
 
     def to_dict(self) -> dict[str, float]:
         return {
@@ -138,8 +137,13 @@ class FlightResult:
     rhs_evaluations: int
     method: str
     step: float
-    parameters: dict[str, Any] = field(repr=False)
+    scenario: _core.Scenario = field(repr=False)
     preset: str | None = None
+
+    @functools.cached_property
+    def parameters(self) -> dict[str, Any]:
+        """Every resolved parameter by name; ``simulate(**result.parameters)`` repeats the run."""
+        return scenario_parameters(self.scenario)
 
     @property
     def x(self) -> np.ndarray:
@@ -180,7 +184,6 @@ class FlightResult:
 
 
 def _result(raw: dict[str, Any], scenario: _core.Scenario, preset: str | None) -> FlightResult:
-    params = scenario_parameters(scenario)
     if raw["status"] != "landed":
         raise NoLandingError(raw["message"])
     y = raw["y"]
@@ -215,9 +218,9 @@ def _result(raw: dict[str, Any], scenario: _core.Scenario, preset: str | None) -
         ),
         steps=int(raw["steps"]),
         rhs_evaluations=int(raw["rhs_evaluations"]),
-        method=params["method"],
-        step=params["step"],
-        parameters=params,
+        method=scenario.get_choice("method"),
+        step=scenario.get("step"),
+        scenario=scenario,
         preset=preset,
     )
 
@@ -286,6 +289,10 @@ class BatchResult:
     errors: dict[int, str]  # row -> reason for rows whose parameters were rejected
     threads: int
     parameters: dict[str, Any] = field(repr=False)
+    #: (rows, len(sample_times), 6) states (x, y, z, vx, vy, vz) at the requested times, NaN
+    #: before launch and after ground contact; None when no sample_times were given.
+    samples: np.ndarray | None = field(default=None, repr=False)
+    sample_times: np.ndarray | None = field(default=None, repr=False)
 
     def __len__(self) -> int:
         return int(self.status.shape[0])
@@ -298,8 +305,33 @@ class BatchResult:
         return STATUS_NAMES[int(self.status[row])]
 
 
+#: Batches at least this long show a progress bar by default (on a terminal).
+PROGRESS_ROWS = 200_000
+
+
+def _progress_callback(progress: bool | None, rows: int, desc: str) -> Any:
+    import sys
+
+    show = progress if progress is not None else (rows >= PROGRESS_ROWS and sys.stderr.isatty())
+    if not show:
+        return None, None
+    from tqdm import tqdm
+
+    bar = tqdm(total=rows, desc=desc, unit="flight", unit_scale=True, leave=False)
+
+    def update(done: int, total: int) -> None:
+        bar.update(done - bar.n)
+
+    return update, bar
+
+
 def simulate_batch(
-    preset: str | None = "paper", *, threads: int | None = None, **params: Any
+    preset: str | None = "paper",
+    *,
+    threads: int | None = None,
+    sample_times: Any = None,
+    progress: bool | None = None,
+    **params: Any,
 ) -> BatchResult:
     """Run many flights in the core, on all cores with the GIL released.
 
@@ -308,6 +340,10 @@ def simulate_batch(
     ``simulate_batch(preset="paper", speed=v, angle=a, spin=s).landing.x``. Rows with rejected
     parameters get status ``invalid_input`` and a reason in ``errors``; the others still run.
     ``threads=None`` uses every core; results do not depend on the thread count.
+
+    ``sample_times`` (s, non-decreasing) also returns each flight's state at those times in
+    ``samples``, taken from the integrator's own interpolant. ``progress`` shows a progress bar
+    (default: for batches of ``PROGRESS_ROWS`` rows or more, on a terminal).
     """
     flat = flatten(params)
     scalars: dict[str, Any] = {}
@@ -324,7 +360,22 @@ def simulate_batch(
     base = make_scenario(preset, **scalars)
     if threads is not None and (int(threads) != threads or threads < 1):
         raise ValueError(f"threads = {threads!r} is not allowed: threads must be an integer >= 1")
-    raw = _core.simulate_batch(base, columns, 0 if threads is None else int(threads))
+    times = None
+    if sample_times is not None:
+        times = np.ascontiguousarray(sample_times, dtype=float)
+        if times.ndim != 1:
+            raise ValueError(f"sample_times must be a 1-D array, got shape {times.shape}")
+        if not np.all(np.isfinite(times)) or np.any(np.diff(times) < 0):
+            raise ValueError("sample_times must be finite and non-decreasing")
+    rows = max([len(c) for c in columns.values()] + [1])
+    callback, bar = _progress_callback(progress, rows, "flights")
+    try:
+        raw = _core.simulate_batch(
+            base, columns, 0 if threads is None else int(threads), times, callback
+        )
+    finally:
+        if bar is not None:
+            bar.close()
     return BatchResult(
         landing=BatchEvents(
             t=raw["landing_t"],
@@ -349,4 +400,6 @@ def simulate_batch(
         errors=dict(raw["errors"]),
         threads=int(raw["threads"]),
         parameters={**scenario_parameters(base), **columns},
+        samples=raw.get("samples"),
+        sample_times=times,
     )

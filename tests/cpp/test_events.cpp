@@ -69,11 +69,16 @@ TEST_CASE("adaptive method agrees with RK4 on a drag + Magnus shot") {
     s.method = Method::rk4;
     const FlightResult a = simulate(s);
     s.method = Method::adaptive;
-    const FlightResult b = simulate(s);
-    CHECK_CLOSE(a.landing.y[0], b.landing.y[0], 1e-8);
-    CHECK_CLOSE(a.landing.y[1], b.landing.y[1], 1e-8);
-    CHECK_CLOSE(a.landing.t, b.landing.t, 1e-9);
-    CHECK(b.steps < a.steps / 10);
+    const FlightResult b = simulate(s);  // default tolerances: landing within 1e-6 m
+    CHECK_CLOSE(a.landing.y[0], b.landing.y[0], 1e-6);
+    CHECK_CLOSE(a.landing.y[1], b.landing.y[1], 1e-6);
+    CHECK(b.steps < a.steps / 20);
+    s.rtol = s.atol = 1e-12;
+    const FlightResult c = simulate(s);
+    CHECK_CLOSE(a.landing.y[0], c.landing.y[0], 1e-9);
+    CHECK_CLOSE(a.landing.y[1], c.landing.y[1], 1e-9);
+    CHECK_CLOSE(a.landing.t, c.landing.t, 1e-10);
+    CHECK(c.steps < a.steps / 5);
 }
 
 TEST_CASE("a ball that never lands stops at max_time with a reason") {
@@ -98,6 +103,33 @@ TEST_CASE("output_step samples lie on a uniform grid and end at the contact") {
     for (std::size_t i = 0; i + 1 < r.t.size(); ++i) CHECK_CLOSE(r.t[i], 0.01 * double(i), 1e-15);
     CHECK(r.t.back() == r.landing.t);
     CHECK(r.t[r.t.size() - 2] < r.landing.t);
+}
+
+TEST_CASE("sampled states equal the stepper's own interpolant and stop at contact") {
+    Scenario s;
+    s.method = Method::rk4;
+    const double times[] = {0.0, 0.1, 0.2505, 0.7, 5.0};
+    double out[30];
+    FlightStepper a(s);
+    sample_states(a, times, 5, out);
+    const FlightResult r = simulate(s);
+    CHECK_CLOSE(out[0], 0.0, 0.0);
+    CHECK_CLOSE(out[2], s.height, 0.0);
+    // t = 0.1 is a grid point (step 100): the sample is that RK4 step's state.
+    CHECK_CLOSE(out[6], r.y[100][0], 1e-12);
+    CHECK_CLOSE(out[8], r.y[100][2], 1e-12);
+    CHECK(std::isnan(out[24]));  // after contact
+    // A partial RK4 step between grid points stays within RK4 accuracy of the finer grid.
+    Scenario fine = s;
+    fine.step = 1e-5;
+    FlightStepper b(fine);
+    double ref[30];
+    sample_states(b, times, 5, ref);
+    CHECK_CLOSE(out[12], ref[12], 1e-11);
+    CHECK_CLOSE(out[14], ref[14], 1e-11);
+    double bad[] = {0.2, 0.1};
+    FlightStepper c(s);
+    CHECK_THROWS(sample_states(c, bad, 2, out));
 }
 
 TEST_CASE("stepper state restores exactly") {

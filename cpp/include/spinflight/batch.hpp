@@ -3,6 +3,7 @@
 // so results are identical for any thread count.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -30,6 +31,11 @@ struct BatchOutput {
     double *net_t, *net_y, *net_z, *net_clearance;
     double* time_outside;  // s outside the coefficient model's range
     std::uint8_t* in_range;
+    // Optional: the state at each of `sample_count` times (non-decreasing, s), row-major
+    // (rows x sample_count x 6); NaN before launch and after ground contact.
+    const double* sample_times = nullptr;
+    std::size_t sample_count = 0;
+    double* samples = nullptr;
 };
 
 struct BatchReport {
@@ -42,8 +48,10 @@ struct BatchReport {
 // Number of rows implied by the columns; throws InvalidParameter when their lengths disagree.
 std::size_t batch_rows(const std::vector<BatchColumn>& columns);
 
-// threads = 0 uses every hardware thread.
+// threads = 0 uses every hardware thread. If `done` is given, it counts finished rows as they
+// finish (for progress bars polled from another thread).
 BatchReport run_batch(const Scenario& base, const std::vector<BatchColumn>& columns,
-                      const BatchOutput& out, unsigned threads = 0);
+                      const BatchOutput& out, unsigned threads = 0,
+                      std::atomic<std::size_t>* done = nullptr);
 
 }  // namespace spinflight

@@ -5,6 +5,8 @@
 //   a_magnus =  k C_L |u|^2 unit(omega x u),   k = rho pi d^2 / (8 m)
 #pragma once
 
+#include <cmath>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -39,18 +41,28 @@ public:
     // dy/dt.
     State operator()(const State& y) const {
         const Vec3 u = y.tail<3>() - wind_;
-        const double v = u.norm();
+        const double uu = u.squaredNorm();
         State dy;
         dy.head<3>() = y.tail<3>();
         Vec3 a = gravity_;
-        if (v > 0.0 && k_ > 0.0) {
-            const Coefficients c = spinflight::coefficients(scenario_, v, surface_speed_);
+        if (uu > 0.0 && k_ > 0.0) {
+            const double v = std::sqrt(uu);
+            Coefficients c;
+            if (stepanek_ && surface_speed_ > 0.0) {
+                // Štěpánek with 1/w and w^(-5/2) precomputed: r = v/w, r^(5/2) = v^2 sqrt(v) w^(-5/2).
+                const double r = v * inv_surface_speed_;
+                const double r52 = uu * std::sqrt(v) * inv_surface_speed_52_;
+                c = {cd_scale_ * (0.508 + std::pow(stepanek_k_ + 4.196 * r52, -0.4)),
+                     cl_scale_ / (2.022 + 0.981 * r)};
+            } else {
+                c = spinflight::coefficients(scenario_, v, surface_speed_);
+            }
             a -= (k_ * c.drag * v) * u;
             if (c.lift != 0.0) {
                 const Vec3 n = omega_.cross(u);
-                const double nn = n.norm();
+                const double nn = n.squaredNorm();
                 // omega parallel to u (pure rifle spin) has no Magnus direction and no force.
-                if (nn > 1e-300) a += (k_ * c.lift * v * v / nn) * n;
+                if (nn > 1e-300) a += (k_ * c.lift * uu / std::sqrt(nn)) * n;
             }
         }
         dy.tail<3>() = a;
@@ -70,6 +82,9 @@ private:
     Vec3 wind_;
     Vec3 omega_;
     double surface_speed_;  // |omega| d / 2
+    bool stepanek_;
+    double stepanek_k_, cd_scale_, cl_scale_;
+    double inv_surface_speed_, inv_surface_speed_52_;
 };
 
 }  // namespace spinflight

@@ -91,6 +91,7 @@ private:
         ++st_.rhs_evaluations;
         return dynamics_(y);
     }
+    double initial_step();
     bool try_step(double& t1, State& y1);
     void locate_events(double t1, const State& y1);
     void update_validity(double t0, const State& y0, double t1, const State& y1);
@@ -119,6 +120,13 @@ struct FlightResult {
 // Integrate a flight. Samples are taken at every step, or every `output_step` seconds on the
 // dense output when output_step > 0; the located landing point is always the last sample.
 FlightResult simulate(const Scenario& s, double output_step = 0.0);
+
+// State at each of `count` non-decreasing times (s), written to out[6 k .. 6 k + 5]: evaluated on
+// the method's own interpolant inside the step that holds the time (exact RK4 partial steps, or
+// the Dormand–Prince dense output). NaN before the stepper's start and after ground contact.
+// The stepper is advanced as far as the last time needs. Throws InvalidParameter when the times
+// are not finite and non-decreasing.
+void sample_states(FlightStepper& stepper, const double* times, std::size_t count, double* out);
 
 // Words for how a flight ended, naming the limit it hit.
 std::string describe_end(const Scenario& s, const StepperState& st);

@@ -42,9 +42,9 @@ struct Scenario {
     double baseline_x = 23.77; // m
     // Solver
     Method method = Method::adaptive;
-    double step = 1e-3;        // s, RK4 step (and first trial step of the adaptive method)
-    double rtol = 1e-10;       // adaptive method
-    double atol = 1e-10;       // adaptive method, m and m/s
+    double step = 1e-3;        // s, RK4 step (the paper: h = 0.001 s)
+    double rtol = 1e-8;        // adaptive method (landing within ~1e-7 m; see benchmarks)
+    double atol = 1e-8;        // adaptive method, m and m/s
     double max_time = 30.0;    // s; a flight that has not landed by then ends with a reason
 };
 
