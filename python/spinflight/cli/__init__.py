@@ -12,7 +12,7 @@ import sys
 from collections.abc import Sequence
 
 #: Subcommand modules of this package, in the order ``spinflight --help`` lists them.
-COMMANDS: tuple[str, ...] = ("simulate",)
+COMMANDS: tuple[str, ...] = ("simulate", "tolerance", "map", "dispersion", "compare", "fit")
 
 
 class CommandError(Exception):

@@ -1,0 +1,112 @@
+"""``spinflight fit``: least-squares fit of model parameters to tracked flights."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from typing import Any
+
+from ..tracking.fit import AERO, PER_FLIGHT, FitResult, fit
+from .compare import add_tracking_options, describe_flight, model_options, read_flights
+from .options import add_model_options, add_output_options, float_list, print_json
+
+
+def _names(text: str) -> list[str]:
+    names = [t.strip() for t in text.split(",") if t.strip()]
+    if not names:
+        raise argparse.ArgumentTypeError(f"{text!r} names no parameter")
+    return names
+
+
+def _bound(text: str) -> tuple[str, tuple[float, float]]:
+    try:
+        name, rng = text.split("=", 1)
+        lo, hi = rng.split(":", 1)
+        return name.strip(), (float(lo) if lo.strip() else -math.inf, float(hi) if hi.strip() else math.inf)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not NAME=LOW:HIGH (e.g. spin=0:5000)") from None
+
+
+def _start(text: str) -> tuple[str, list[float]]:
+    try:
+        name, values = text.split("=", 1)
+        return name.strip(), float_list(values)
+    except (ValueError, argparse.ArgumentTypeError):
+        raise argparse.ArgumentTypeError(f"{text!r} is not NAME=VALUE[,VALUE per flight] (e.g. spin=1200,2400)") from None
+
+
+def register(sub: Any) -> None:
+    p = sub.add_parser(
+        "fit",
+        help="fit model parameters to tracked flights",
+        description="Least-squares fit of chosen model parameters to one or more tracked flights. "
+        f"Per-flight parameters: {', '.join(PER_FLIGHT)} (t0 = launch time on the video's clock); "
+        f"shared: {', '.join(AERO)} or another numeric model parameter. Parameters that are not "
+        "free stay at the data's launch estimate or the given/preset value.",
+    )
+    p.add_argument("files", nargs="+", metavar="FILE", help="tracked flights (shared aerodynamics)")
+    p.add_argument("--free", type=_names, required=True, metavar="NAMES",
+                   help="comma-separated free parameters, e.g. spin,speed,angle,t0,cl_scale")
+    p.add_argument("--bound", type=_bound, action="append", default=[], metavar="NAME=LOW:HIGH",
+                   help="bounds for a free parameter (repeatable)")
+    p.add_argument("--start", type=_start, action="append", default=[], metavar="NAME=VALUE[,...]",
+                   help="start (or fixed) value, one per flight for per-flight parameters (repeatable)")
+    add_tracking_options(p)
+    add_model_options(p, launch=False)
+    add_output_options(p)
+    p.set_defaults(func=run)
+
+
+def _fmt(v: float, e: float) -> str:
+    if not math.isfinite(e) or e == 0:
+        return f"{v:.6g}"
+    digits = max(0, 2 - int(math.floor(math.log10(abs(e)))))
+    return f"{v:.{digits}f} ± {e:.2g}"
+
+
+def summary(result: FitResult) -> str:
+    lines = []
+    for k, c in enumerate(result.comparisons):
+        lines.append(f"flight {k}  {describe_flight(c.flight)}")
+    lines.append(f"fit       {'converged' if result.converged else 'NOT converged'} in "
+                 f"{result.n_evaluations} model runs, {result.seconds * 1000:.0f} ms; "
+                 f"rms {result.rms:.4f} m over {result.n_points} points; condition {result.condition:.3g}")
+    width = max(len(k) for k in result.parameters)
+    for name, p in result.parameters.items():
+        tag = "" if p.free else "  (fixed)"
+        if p.at_bound:
+            tag = "  (on a bound)"
+        lines.append(f"  {name:<{width}}  {_fmt(p.value, p.stderr) if p.free else f'{p.value:.6g}'}{tag}")
+    for k, c in enumerate(result.comparisons):
+        d = c.deviations
+        lines.append(f"flight {k}  max |dx| {d.max_dx:.4f} m ({d.max_dx_pct:.2f} %), "
+                     f"max |dz| {d.max_dz:.4f} m ({d.max_dz_pct:.2f} %), rms {d.rms:.4f} m")
+    if result.message != "ok":
+        lines.append(f"note      {result.message}")
+    for w in result.warnings:
+        lines.append(f"warning   {w}")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    flights = read_flights(args, list(args.files))
+    start: dict[str, Any] = {}
+    for name, values in args.start:
+        start[name] = values[0] if len(values) == 1 else values
+    model = model_options(args)
+    if "spin" in model and "spin" not in start:
+        start["spin"] = model.pop("spin")
+    model.pop("spin", None)
+    result = fit(flights, args.free, args.preset, start=start, bounds=dict(args.bound),
+                 initial_method=args.initial, **model)
+    if args.plot:
+        from ..tracking.plots import plot_comparisons
+
+        plot_comparisons(result.comparisons, args.plot, title="fitted: " + ", ".join(result.free))
+    if args.json:
+        print_json(result.to_dict())
+    else:
+        print(summary(result))
+        if args.plot:
+            print(f"wrote figure to {args.plot}")
+    return 0
