@@ -1,0 +1,253 @@
+"""Admissible-region maps: which (launch speed, launch angle) pairs put the ball in the court.
+
+Every launch of a regular grid is classified, for one or more spin rates, as into the net (net
+clearance < 0, or lands before the net), long (lands beyond the far baseline) or in. The whole
+grid, all spin rates together, is one batch call into the C++ core (GIL released, all cores).
+Grid points sit at the centres of equal cells, so the admissible area (m/s x deg) is the number of
+'in' cells times the cell area. Only the downrange plane is judged: the court's sidelines are not
+a boundary here.
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .simulation import BatchResult, simulate_batch
+
+#: Outcome codes of a launch, in the order of :data:`OUTCOMES`.
+IN, NET, LONG, FAILED = 0, 1, 2, 3
+OUTCOMES = ("in", "net", "long", "failed")
+
+DEFAULT_MAP_SPINS: tuple[float, ...] = (0.0, 1400.0, 3200.0)
+DEFAULT_SPEED_RANGE: tuple[float, float] = (5.0, 45.0)
+DEFAULT_ANGLE_RANGE: tuple[float, float] = (-5.0, 45.0)
+DEFAULT_GRID: tuple[int, int] = (200, 200)
+
+
+def run_batch(preset: str | None, progress: Any = None, **params: Any) -> BatchResult:
+    """The one place where maps and Monte Carlo runs call the core's batch engine.
+
+    ``progress`` is handed to :func:`spinflight.simulate_batch` when it takes that keyword (a tqdm
+    progress bar for long runs); ``None`` leaves the choice to ``simulate_batch``.
+    """
+    if progress is not None and "progress" in inspect.signature(simulate_batch).parameters:
+        return simulate_batch(preset, progress=progress, **params)
+    return simulate_batch(preset, **params)
+
+
+def classify(batch: BatchResult) -> np.ndarray:
+    """Outcome code per row of a batch: ``NET`` (clearance < 0 or lands before the net),
+    ``LONG`` (lands beyond ``baseline_x``), ``IN``, or ``FAILED`` (did not land / bad input)."""
+    baseline_x = batch.parameters["baseline_x"]
+    clearance = batch.net.clearance
+    out = np.full(len(batch), IN, dtype=np.int8)
+    # NaN clearance: the ball never reached the net plane, i.e. it landed before the net.
+    into_net = np.isnan(clearance) | (clearance < 0.0)
+    out[batch.landing.x > baseline_x] = LONG
+    out[into_net] = NET
+    out[~batch.landed] = FAILED
+    return out
+
+
+def cell_centres(lo: float, hi: float, n: int) -> np.ndarray:
+    """``n`` equal cells over [lo, hi]: their centres."""
+    return lo + (np.arange(n) + 0.5) * ((hi - lo) / n)
+
+
+def parse_grid(grid: int | str | Sequence[int]) -> tuple[int, int]:
+    """``200`` -> (200, 200); ``"300x100"`` or ``(300, 100)`` -> 300 speeds by 100 angles."""
+    if isinstance(grid, str):
+        parts = grid.lower().split("x")
+        try:
+            values = [int(p) for p in parts]
+        except ValueError:
+            raise ValueError(f"grid = {grid!r} is not allowed: it must be N or NxM (e.g. 200 or 300x100)") from None
+    elif isinstance(grid, (int, np.integer)):
+        values = [int(grid)]
+    else:
+        values = [int(g) for g in grid]
+    if len(values) == 1:
+        values = values * 2
+    if len(values) != 2 or min(values) < 2:
+        raise ValueError(f"grid = {grid!r} is not allowed: it must be N or NxM with N, M >= 2")
+    return values[0], values[1]
+
+
+def _range(name: str, unit: str, value: Sequence[float], lo_limit: float, hi_limit: float) -> tuple[float, float]:
+    try:
+        lo, hi = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} = {value!r} is not allowed: it must be two numbers LOW, HIGH") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi and lo >= lo_limit and hi <= hi_limit):
+        raise ValueError(
+            f"{name} = [{lo:g}, {hi:g}] {unit} is not allowed: it must satisfy "
+            f"{lo_limit:g} <= LOW < HIGH <= {hi_limit:g}"
+        )
+    return lo, hi
+
+
+@dataclass(frozen=True)
+class AdmissibleMap:
+    """Outcome of every launch of a (speed, angle) grid for each spin rate.
+
+    Arrays of shape (spins, angles, speeds): ``outcome`` (codes of :data:`OUTCOMES`),
+    ``landing_x`` (m), ``net_clearance`` (m, NaN where the net was not reached) and ``in_range``
+    (the flight stayed inside the coefficient fit range).
+    """
+
+    preset: str | None
+    spins: np.ndarray  # (k,) rpm
+    speeds: np.ndarray  # (n,) m/s, cell centres
+    angles: np.ndarray  # (m,) deg, cell centres
+    speed_range: tuple[float, float]
+    angle_range: tuple[float, float]
+    outcome: np.ndarray  # (k, m, n) int8
+    landing_x: np.ndarray
+    net_clearance: np.ndarray
+    in_range: np.ndarray
+    errors: dict[int, str]  # flat row -> reason, for rows the core rejected
+    threads: int
+    parameters: dict[str, Any] = field(repr=False)
+
+    @property
+    def cell_area(self) -> float:
+        """Area of one grid cell (m/s x deg)."""
+        return float((self.speeds[1] - self.speeds[0]) * (self.angles[1] - self.angles[0]))
+
+    @property
+    def area(self) -> np.ndarray:
+        """Admissible area per spin rate (m/s x deg): 'in' cells times the cell area."""
+        return (self.outcome == IN).sum(axis=(1, 2)) * self.cell_area
+
+    def fractions(self) -> dict[str, np.ndarray]:
+        """Share of the grid per outcome, per spin rate."""
+        total = self.outcome.shape[1] * self.outcome.shape[2]
+        return {name: (self.outcome == code).sum(axis=(1, 2)) / total for code, name in enumerate(OUTCOMES)}
+
+    def to_dict(self, include_grid: bool = False) -> dict[str, Any]:
+        """JSON shape of ``spinflight map --json``; ``include_grid`` adds the outcome codes."""
+        fr = self.fractions()
+        rows = []
+        for i, spin in enumerate(self.spins):
+            row: dict[str, Any] = {
+                "spin": float(spin),
+                "admissible_area": float(self.area[i]),
+                **{f"fraction_{name}": float(fr[name][i]) for name in OUTCOMES},
+                "fraction_in_fit_range": float(self.in_range[i].mean()),
+            }
+            if include_grid:
+                row["outcome"] = self.outcome[i].tolist()
+            rows.append(row)
+        return {
+            "preset": self.preset,
+            "speed_range": list(self.speed_range),
+            "angle_range": list(self.angle_range),
+            "grid": [int(self.speeds.size), int(self.angles.size)],
+            "cell_area": self.cell_area,
+            "area_unit": "m/s*deg",
+            "outcomes": list(OUTCOMES),
+            "speeds": self.speeds.tolist() if include_grid else None,
+            "angles": self.angles.tolist() if include_grid else None,
+            "spins": rows,
+        }
+
+
+def admissible_map(
+    preset: str | None = "paper",
+    *,
+    spins: Sequence[float] = DEFAULT_MAP_SPINS,
+    speed_range: Sequence[float] = DEFAULT_SPEED_RANGE,
+    angle_range: Sequence[float] = DEFAULT_ANGLE_RANGE,
+    grid: int | str | Sequence[int] = DEFAULT_GRID,
+    threads: int | None = None,
+    progress: Any = None,
+    **params: Any,
+) -> AdmissibleMap:
+    """Classify a grid of launches (speeds x angles, at cell centres) for each spin rate (rpm).
+
+    ``grid`` is N (N x N) or (N speeds, M angles) / ``"NxM"``. Any model parameter may be given by
+    keyword (e.g. ``height=0.8``); ``speed``, ``angle`` and ``spin`` are the grid's own. All
+    ``len(spins) * N * M`` flights run in one call into the core. Example:
+    ``admissible_map("paper", spins=[0, 3200], grid=200).area``.
+    """
+    for name in ("speed", "angle", "spin"):
+        if name in params:
+            raise ValueError(f"{name} is a grid axis: give {name}_range (or spins) instead of a value")
+    n, m = parse_grid(grid)
+    v_lo, v_hi = _range("speed_range", "m/s", speed_range, 0.0, math.inf)
+    a_lo, a_hi = _range("angle_range", "deg", angle_range, -90.0, 90.0)
+    spin_values = np.array([float(s) for s in spins])
+    if spin_values.size == 0 or not np.isfinite(spin_values).all():
+        raise ValueError(f"spins = {list(spins)!r} is not allowed: give one or more finite spin rates (rpm)")
+    speeds = cell_centres(v_lo, v_hi, n)
+    angles = cell_centres(a_lo, a_hi, m)
+    k = spin_values.size
+    # Row order (spin, angle, speed): reshapes to (k, m, n) so that each panel is angle x speed.
+    s_col = np.repeat(spin_values, m * n)
+    a_col = np.tile(np.repeat(angles, n), k)
+    v_col = np.tile(speeds, k * m)
+    batch = run_batch(preset, progress, threads=threads, **params, speed=v_col, angle=a_col, spin=s_col)
+    shape = (k, m, n)
+    fixed = {key: val for key, val in batch.parameters.items() if key not in ("speed", "angle", "spin")}
+    return AdmissibleMap(
+        preset=preset,
+        spins=spin_values,
+        speeds=speeds,
+        angles=angles,
+        speed_range=(v_lo, v_hi),
+        angle_range=(a_lo, a_hi),
+        outcome=classify(batch).reshape(shape),
+        landing_x=batch.landing.x.reshape(shape),
+        net_clearance=batch.net.clearance.reshape(shape),
+        in_range=batch.in_range.reshape(shape),
+        errors=batch.errors,
+        threads=batch.threads,
+        parameters=fixed,
+    )
+
+
+def plot_map(result: AdmissibleMap, path: str, marks: Sequence[tuple[float, float]] = ()) -> None:
+    """Save the map to ``path``: one panel per spin rate, launches coloured by outcome, with the
+    admissible area in each title. ``marks`` are (speed, angle) points to highlight."""
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    k = result.spins.size
+    cols = min(k, 3)
+    rows = int(math.ceil(k / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 4.0 * rows + 0.5), layout="constrained",
+                             squeeze=False, sharex=True, sharey=True)
+    colours = ["#3a9d5d", "#d95f4a", "#5b7fc7", "#9e9e9e"]
+    cmap = ListedColormap(colours)
+    extent = (*result.speed_range, *result.angle_range)
+    for i, ax in enumerate(axes.flat):
+        if i >= k:
+            ax.set_visible(False)
+            continue
+        ax.imshow(result.outcome[i], origin="lower", extent=extent, aspect="auto", cmap=cmap,
+                  vmin=-0.5, vmax=len(OUTCOMES) - 0.5, interpolation="nearest")
+        outside = ~result.in_range[i]
+        if outside.any():
+            # Fade the launches whose flights leave the coefficient model's fitted range.
+            fade = np.zeros(outside.shape + (4,))
+            fade[outside] = (1.0, 1.0, 1.0, 0.45)
+            ax.imshow(fade, origin="lower", extent=extent, aspect="auto", interpolation="nearest")
+        for v, a in marks:
+            ax.plot([v], [a], "k+", ms=8)
+        ax.set_title(f"{result.spins[i]:g} rpm: admissible area {result.area[i]:.1f} m/s·deg", fontsize=10)
+        ax.set_xlabel("launch speed (m/s)")
+        ax.set_ylabel("launch angle (deg)")
+    handles = [Patch(color=c, label=lab) for c, lab in zip(colours, ("in", "into the net", "long", "did not land"))]
+    handles.append(Patch(facecolor="white", edgecolor="0.6", label="faded: flight leaves the coefficient fit range"))
+    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8)
+    fig.suptitle(f"Admissible launches (preset {result.preset or 'defaults'}, "
+                 f"launch height {result.parameters['height']:g} m)", fontsize=11)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

@@ -1,0 +1,88 @@
+"""``spinflight dispersion``: Monte Carlo over launch errors around a nominal launch."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from ..dispersion import DEFAULT_SAMPLES, DEFAULT_SEED, DEFAULT_SIGMA, ERROR_NAMES, UNITS, Dispersion, dispersion
+from .options import add_model_options, add_output_options, finite_float, model_params, print_json
+
+
+def register(sub: Any) -> None:
+    p = sub.add_parser(
+        "dispersion",
+        help="probability of a good shot under random launch errors (Monte Carlo)",
+        description="Draw normal errors on the launch speed, angle, height, spin and azimuth "
+        "around the nominal launch (seeded, reproducible), run every sample in the core and report "
+        "the probability of a good shot (over the net, not long) and the landing spread.",
+    )
+    add_model_options(p)
+    g = p.add_argument_group("errors (standard deviations)")
+    for name in ERROR_NAMES:
+        g.add_argument(f"--sigma-{name}", type=finite_float, default=DEFAULT_SIGMA[name], metavar="S",
+                       help=f"{name} ({UNITS[name]}, default {DEFAULT_SIGMA[name]:g})")
+    g = p.add_argument_group("sampling")
+    g.add_argument("--samples", type=int, default=DEFAULT_SAMPLES, help=f"number of samples (default {DEFAULT_SAMPLES})")
+    g.add_argument("--seed", type=int, default=DEFAULT_SEED, help=f"random seed (default {DEFAULT_SEED})")
+    g.add_argument("--level", type=finite_float, default=0.95, help="probability of the landing ellipse (default 0.95)")
+    g.add_argument("--threads", type=int, help="worker threads (default: every core)")
+    g.add_argument("--no-progress", action="store_true", help="never show a progress bar")
+    add_output_options(p)
+    p.set_defaults(func=run)
+
+
+def format_dispersion(d: Dispersion) -> str:
+    nom, sig = d.nominal, d.sigma
+    s = d.spread
+    launch = ", ".join(f"{k} {nom[k]:g} ± {sig[k]:g} {UNITS[k]}" for k in ERROR_NAMES)
+    lines = [
+        f"Dispersion, preset {d.preset or '(none)'}: {d.n} samples, seed {d.seed}",
+        f"launch   {launch} (1 sigma, normal)",
+        f"good     P = {d.p_good * 100:.2f} % ± {d.p_good_se * 100:.2f} % (binomial standard error)",
+        f"misses   into the net {d.probability(1) * 100:.2f} %, long {d.probability(2) * 100:.2f} %, "
+        f"did not land {d.probability(3) * 100:.2f} %",
+        f"landing  mean x = {s.mean[0]:.3f} m, y = {s.mean[1]:.3f} m; std x = {s.std[0]:.3f} m, "
+        f"y = {s.std[1]:.3f} m; corr = {_corr(d):+.3f}",
+        f"ellipse  {s.level * 100:g} %: semi-axes {s.semi_axes[0]:.3f} m x {s.semi_axes[1]:.3f} m, "
+        f"major axis at {s.orientation_deg:.2f} deg from +x",
+        f"validity {d.in_range.mean() * 100:.1f} % of the flights stay inside the coefficient fit range",
+    ]
+    if d.errors:
+        row = min(d.errors)
+        lines.append(f"rejected {len(d.errors)} samples, e.g. sample {row}: {d.errors[row]}")
+    return "\n".join(lines)
+
+
+def _corr(d: Dispersion) -> float:
+    c = d.spread.covariance
+    den = (c[0, 0] * c[1, 1]) ** 0.5
+    return float(c[0, 1] / den) if den > 0 else 0.0
+
+
+def run(args: argparse.Namespace) -> int:
+    params = model_params(args)
+    if args.threads is not None and args.threads < 1:
+        raise ValueError(f"--threads {args.threads} is not allowed: it must be >= 1")
+    sigma = {name: getattr(args, f"sigma_{name}") for name in ERROR_NAMES}
+    result = dispersion(
+        args.preset,
+        sigma=sigma,
+        samples=args.samples,
+        seed=args.seed,
+        level=args.level,
+        threads=args.threads,
+        progress=False if args.no_progress else None,
+        **params,
+    )
+    if args.plot:
+        from ..dispersion import plot_dispersion
+
+        plot_dispersion(result, args.plot)
+    if args.json:
+        print_json(result.to_dict())
+    else:
+        print(format_dispersion(result))
+        if args.plot:
+            print(f"wrote figure to {args.plot}")
+    return 0

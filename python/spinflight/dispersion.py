@@ -1,0 +1,277 @@
+"""Monte Carlo dispersion: how often does an imperfect launch still land in the court?
+
+A nominal launch plus independent normal errors on speed, angle, height, spin (and, optionally,
+azimuth) drawn from a seeded numpy Generator; every sample runs in one batch call into the C++
+core. Each sample is classified like the admissible-region map (into the net, long, in); the
+result gives the probability of a good shot with its binomial standard error and the spread of the
+landing points (mean, standard deviations, covariance and its confidence ellipse).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .admissible import FAILED, IN, LONG, NET, OUTCOMES, classify, run_batch
+from .parameters import make_scenario, scenario_parameters
+
+#: Launch quantities that get an error, in the order they are drawn from the generator.
+ERROR_NAMES = ("speed", "angle", "height", "spin", "azimuth")
+UNITS = {"speed": "m/s", "angle": "deg", "height": "m", "spin": "rpm", "azimuth": "deg"}
+#: Standard deviations used when none are given.
+DEFAULT_SIGMA = {"speed": 0.5, "angle": 1.0, "height": 0.05, "spin": 200.0, "azimuth": 1.0}
+DEFAULT_SAMPLES = 10_000
+DEFAULT_SEED = 0
+
+
+@dataclass(frozen=True)
+class LandingSpread:
+    """Spread of the landing points (x downrange, y lateral) of the flights that landed."""
+
+    count: int
+    mean: np.ndarray  # (2,) m
+    std: np.ndarray  # (2,) m
+    covariance: np.ndarray  # (2, 2) m^2
+    level: float  # probability inside the ellipse for a normal spread
+    semi_axes: np.ndarray  # (2,) m, major then minor
+    orientation_deg: float  # major axis, from +x towards +y
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "count": self.count,
+            "mean": self.mean.tolist(),
+            "std": self.std.tolist(),
+            "covariance": self.covariance.tolist(),
+            "ellipse": {
+                "level": self.level,
+                "semi_axes": self.semi_axes.tolist(),
+                "orientation_deg": self.orientation_deg,
+            },
+        }
+
+
+def landing_spread(x: np.ndarray, y: np.ndarray, level: float = 0.95) -> LandingSpread:
+    """Mean, standard deviations, covariance and the ``level`` confidence ellipse of points."""
+    if not (0.0 < level < 1.0):
+        raise ValueError(f"level = {level!r} is not allowed: it must lie strictly between 0 and 1")
+    pts = np.column_stack([x, y])
+    n = pts.shape[0]
+    if n < 2:
+        nan2 = np.full(2, np.nan)
+        return LandingSpread(n, nan2 if n == 0 else pts[0], nan2, np.full((2, 2), np.nan), level, nan2, math.nan)
+    cov = np.cov(pts, rowvar=False)
+    evals, evecs = np.linalg.eigh(cov)  # ascending
+    # For two normal coordinates the squared Mahalanobis distance is chi-square with 2 degrees of
+    # freedom, whose quantile has the closed form -2 ln(1 - level).
+    scale = math.sqrt(-2.0 * math.log1p(-level))
+    major = evecs[:, 1]
+    # An axis has no direction: report its angle in (-90, 90] deg.
+    orientation = math.degrees(math.atan2(major[1], major[0])) if evals[1] > 0 else 0.0
+    if orientation > 90.0:
+        orientation -= 180.0
+    elif orientation <= -90.0:
+        orientation += 180.0
+    return LandingSpread(
+        count=n,
+        mean=pts.mean(axis=0),
+        std=pts.std(axis=0, ddof=1),
+        covariance=cov,
+        level=level,
+        semi_axes=scale * np.sqrt(np.clip(evals[::-1], 0.0, None)),
+        orientation_deg=orientation,
+    )
+
+
+@dataclass(frozen=True)
+class Dispersion:
+    """The samples of a Monte Carlo run, their outcomes and the summaries."""
+
+    preset: str | None
+    nominal: dict[str, float]
+    sigma: dict[str, float]
+    seed: int | None
+    samples: dict[str, np.ndarray]  # drawn launch values per name of ERROR_NAMES
+    outcome: np.ndarray  # int8 codes of admissible.OUTCOMES
+    landing_x: np.ndarray
+    landing_y: np.ndarray
+    net_clearance: np.ndarray
+    in_range: np.ndarray
+    errors: dict[int, str]
+    spread: LandingSpread
+    parameters: dict[str, Any] = field(repr=False)
+
+    @property
+    def n(self) -> int:
+        return int(self.outcome.size)
+
+    def probability(self, code: int = IN) -> float:
+        """Share of samples with outcome ``code`` (``IN`` by default: a good shot)."""
+        return float((self.outcome == code).mean())
+
+    def standard_error(self, code: int = IN) -> float:
+        """Binomial standard error sqrt(p (1 - p) / n) of :meth:`probability`."""
+        p = self.probability(code)
+        return math.sqrt(p * (1.0 - p) / self.n)
+
+    @property
+    def p_good(self) -> float:
+        return self.probability(IN)
+
+    @property
+    def p_good_se(self) -> float:
+        return self.standard_error(IN)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON shape of ``spinflight dispersion --json``."""
+        first_error = None
+        if self.errors:
+            row = min(self.errors)
+            first_error = {"sample": row, "reason": self.errors[row]}
+        return {
+            "preset": self.preset,
+            "nominal": dict(self.nominal),
+            "sigma": dict(self.sigma),
+            "samples": self.n,
+            "seed": self.seed,
+            "p_good": self.p_good,
+            "p_good_se": self.p_good_se,
+            "p_net": self.probability(NET),
+            "p_long": self.probability(LONG),
+            "p_failed": self.probability(FAILED),
+            "first_failure": first_error,
+            "fraction_in_fit_range": float(self.in_range.mean()),
+            "landing": self.spread.to_dict(),
+        }
+
+
+def dispersion(
+    preset: str | None = "paper",
+    *,
+    sigma: dict[str, float] | None = None,
+    samples: int = DEFAULT_SAMPLES,
+    seed: int | None = DEFAULT_SEED,
+    level: float = 0.95,
+    threads: int | None = None,
+    progress: Any = None,
+    **params: Any,
+) -> Dispersion:
+    """Monte Carlo over launch errors around a nominal launch.
+
+    The nominal launch is the preset's, overridden by keyword (``speed``, ``angle``, ``height``,
+    ``spin``, ``azimuth`` and any model parameter). ``sigma`` maps some of ``speed`` (m/s),
+    ``angle`` (deg), ``height`` (m), ``spin`` (rpm) and ``azimuth`` (deg) to standard deviations
+    (missing names get 0; ``None`` uses :data:`DEFAULT_SIGMA`). Errors are drawn from
+    ``numpy.random.default_rng(seed)`` in the order of :data:`ERROR_NAMES` whatever the sigmas, so a
+    seed always gives the same draws. Samples that the core rejects (e.g. a negative height) or
+    that do not land count as failed, not good. Example:
+    ``dispersion("paper", speed=26, angle=17, spin=3200, sigma={"speed": 0.5}).p_good``.
+    """
+    if isinstance(samples, bool) or int(samples) != samples or samples < 2:
+        raise ValueError(f"samples = {samples!r} is not allowed: it must be an integer >= 2")
+    samples = int(samples)
+    sig = dict(DEFAULT_SIGMA) if sigma is None else {name: 0.0 for name in ERROR_NAMES}
+    for name, value in (sigma or {}).items():
+        if name not in ERROR_NAMES:
+            raise ValueError(f"sigma has unknown name {name!r}: errors apply to {', '.join(ERROR_NAMES)}")
+        value = float(value)
+        if not (math.isfinite(value) and value >= 0.0):
+            raise ValueError(f"sigma_{name} = {value!r} {UNITS[name]} is not allowed: it must be >= 0 and finite")
+        sig[name] = value
+    if not (0.0 < level < 1.0):
+        raise ValueError(f"level = {level!r} is not allowed: it must lie strictly between 0 and 1")
+    resolved = scenario_parameters(make_scenario(preset, **params))
+    nominal = {name: float(resolved[name]) for name in ERROR_NAMES}
+    rng = np.random.default_rng(seed)
+    z = rng.standard_normal((len(ERROR_NAMES), samples))
+    drawn = {name: nominal[name] + sig[name] * z[i] for i, name in enumerate(ERROR_NAMES)}
+    fixed = {k: v for k, v in params.items() if k not in ERROR_NAMES}
+    batch = run_batch(preset, progress, threads=threads, **fixed, **drawn)
+    outcome = classify(batch)
+    landed = batch.landed
+    spread = landing_spread(batch.landing.x[landed], batch.landing.y[landed], level)
+    return Dispersion(
+        preset=preset,
+        nominal=nominal,
+        sigma=sig,
+        seed=seed,
+        samples=drawn,
+        outcome=outcome,
+        landing_x=batch.landing.x,
+        landing_y=batch.landing.y,
+        net_clearance=batch.net.clearance,
+        in_range=batch.in_range,
+        errors=batch.errors,
+        spread=spread,
+        parameters={k: v for k, v in resolved.items() if k not in ERROR_NAMES},
+    )
+
+
+_COLOURS = {IN: "#3a9d5d", NET: "#d95f4a", LONG: "#5b7fc7", FAILED: "#9e9e9e"}
+_LABELS = {IN: "in", NET: "into the net", LONG: "long", FAILED: "did not land"}
+
+
+def plot_dispersion(result: Dispersion, path: str, trajectories: int = 40, max_points: int = 20_000) -> None:
+    """Save the landing scatter over the court (top view, with the confidence ellipse) and a side
+    view of the nominal flight and ``trajectories`` sampled flights to ``path``."""
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Ellipse
+
+    from .plotting import draw_court
+    from .simulation import NoLandingError, simulate
+
+    p = result.parameters
+    fig, (top, side) = plt.subplots(2, 1, figsize=(10, 8.5), layout="constrained")
+    shown = np.arange(result.n)[:max_points]
+    for code in (IN, NET, LONG):
+        rows = shown[result.outcome[shown] == code]
+        if rows.size:
+            top.scatter(result.landing_x[rows], result.landing_y[rows], s=3, alpha=0.5, lw=0,
+                        color=_COLOURS[code], label=f"{_LABELS[code]} {result.probability(code) * 100:.1f} %")
+    s = result.spread
+    if s.count >= 2 and np.isfinite(s.semi_axes).all():
+        top.add_patch(Ellipse(tuple(s.mean), 2 * s.semi_axes[0], 2 * max(s.semi_axes[1], 1e-3),
+                              angle=s.orientation_deg, fill=False, color="k", lw=1.2,
+                              label=f"{s.level * 100:g} % ellipse"))
+        top.plot([s.mean[0]], [s.mean[1]], "k+", ms=10)
+    ys = result.landing_y[np.isfinite(result.landing_y)]
+    half = max(1.0, float(np.abs(ys).max()) * 1.2 if ys.size else 1.0)
+    for x, name in ((0.0, "launch line"), (p["net_x"], "net"), (p["baseline_x"], "baseline")):
+        top.plot([x, x], [-half, half], color="0.2", lw=2.0 if name == "net" else 1.2)
+        top.annotate(name, (x, half), textcoords="offset points", xytext=(3, -10), fontsize=8)
+    top.set_ylim(-half, half)
+    top.set_xlim(-0.5, max(p["baseline_x"], float(np.nanmax(result.landing_x, initial=0.0))) * 1.05)
+    top.set_xlabel("x downrange (m)")
+    top.set_ylabel("y lateral (m)")
+    top.set_title(
+        f"landing points, top view: P(good) = {result.p_good * 100:.2f} ± {result.p_good_se * 100:.2f} % "
+        f"({result.n} samples)", fontsize=10)
+    top.legend(loc="lower left", fontsize=8, markerscale=4)
+    top.grid(alpha=0.3)
+
+    draw_court(side, p)
+    common = {k: v for k, v in p.items()}
+    n_traj = min(trajectories, result.n)
+    for i in range(n_traj):
+        launch = {name: float(result.samples[name][i]) for name in result.samples}
+        try:
+            r = simulate(result.preset, output_step=0.01, **{**common, **launch})
+        except (NoLandingError, ValueError):
+            continue
+        side.plot(r.x, r.z, color=_COLOURS[int(result.outcome[i])], lw=0.7, alpha=0.6)
+    r = simulate(result.preset, output_step=0.005, **{**common, **result.nominal})
+    side.plot(r.x, r.z, "k-", lw=1.8, label="nominal launch")
+    side.set_ylim(bottom=-0.1)
+    side.set_title(f"side view: nominal flight and {n_traj} sampled flights (colour = outcome)", fontsize=10)
+    side.legend(loc="upper right", fontsize=8)
+    side.grid(alpha=0.3)
+    nom = result.nominal
+    sg = result.sigma
+    fig.suptitle(
+        f"Dispersion around {nom['speed']:g} m/s, {nom['angle']:g} deg, {nom['spin']:g} rpm from "
+        f"{nom['height']:g} m\nsigma: " + ", ".join(f"{k} {sg[k]:g} {UNITS[k]}" for k in ERROR_NAMES if sg[k] > 0),
+        fontsize=11)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
