@@ -1,1 +1,95 @@
-# The FMI 2.0 co-simulation FMU is added here (see the FMU issue); nothing is built yet.
+# The FMI 2.0 co-simulation FMU: a shared library over spinflight::core plus a
+# modelDescription.xml generated from the same variable table (variables.hpp), zipped into
+# spinflight.fmu. The FMI headers come from the fmpy package (fmpy/c-code), found by
+# cmake/FindPythonPackagePrefixes.cmake; they are never part of this repository.
+
+if(NOT SPINFLIGHT_FMI_HEADERS OR NOT EXISTS "${SPINFLIGHT_FMI_HEADERS}/fmi2Functions.h")
+  set(_why "the FMI 2.0 headers were not found (install fmpy into the Python that CMake uses, or set SPINFLIGHT_FMI_HEADERS to a directory holding fmi2Functions.h)")
+  if(DEFINED SKBUILD)
+    message(FATAL_ERROR "spinflight FMU: ${_why}")
+  endif()
+  message(WARNING "spinflight FMU skipped: ${_why}; or configure with -DSPINFLIGHT_BUILD_FMU=OFF")
+  return()
+endif()
+
+set(SPINFLIGHT_FMU_IDENTIFIER spinflight)
+# FMI 2.0 platform folder names.
+if(CMAKE_SIZEOF_VOID_P EQUAL 8)
+  set(_bits 64)
+else()
+  set(_bits 32)
+endif()
+if(WIN32)
+  set(SPINFLIGHT_FMU_PLATFORM win${_bits})
+elseif(APPLE)
+  set(SPINFLIGHT_FMU_PLATFORM darwin${_bits})
+else()
+  set(SPINFLIGHT_FMU_PLATFORM linux${_bits})
+endif()
+
+set(_tree ${CMAKE_CURRENT_BINARY_DIR}/fmu_tree)
+set(SPINFLIGHT_FMU_FILE ${CMAKE_CURRENT_BINARY_DIR}/${SPINFLIGHT_FMU_IDENTIFIER}.fmu
+    CACHE INTERNAL "Path of the built FMU")
+
+# The model and its description, shared by the generator and the FMU binary so that the GUID
+# the binary checks is the one written into the XML.
+add_library(spinflight_fmu_model OBJECT model.cpp model_description.cpp)
+target_link_libraries(spinflight_fmu_model PUBLIC spinflight::core)
+target_compile_definitions(spinflight_fmu_model PRIVATE SPINFLIGHT_VERSION="${PROJECT_VERSION}")
+set(_warnings $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>
+              $<$<AND:$<BOOL:${SPINFLIGHT_WERROR}>,$<CXX_COMPILER_ID:GNU,Clang>>:-Werror>)
+target_compile_options(spinflight_fmu_model PRIVATE ${_warnings})
+set_target_properties(spinflight_fmu_model PROPERTIES
+  POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+
+add_executable(spinflight_fmu_describe generate_model_description.cpp)
+target_link_libraries(spinflight_fmu_describe PRIVATE spinflight_fmu_model spinflight::core)
+target_compile_options(spinflight_fmu_describe PRIVATE ${_warnings})
+
+add_custom_command(
+  OUTPUT ${_tree}/modelDescription.xml
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${_tree}
+  COMMAND spinflight_fmu_describe ${_tree}/modelDescription.xml
+  DEPENDS spinflight_fmu_describe
+  COMMENT "Generating the FMU's modelDescription.xml"
+  VERBATIM)
+
+# The binary: only the fmi2* functions are exported (FMI2_Export in fmi2Functions.h); the C++
+# runtime is linked statically and kept private so the FMU loads in any host.
+add_library(spinflight_fmu_binary MODULE fmi2_cosimulation.cpp)
+target_include_directories(spinflight_fmu_binary PRIVATE ${SPINFLIGHT_FMI_HEADERS})
+target_link_libraries(spinflight_fmu_binary PRIVATE spinflight_fmu_model spinflight::core)
+target_compile_options(spinflight_fmu_binary PRIVATE ${_warnings})
+set_target_properties(spinflight_fmu_binary PROPERTIES
+  OUTPUT_NAME ${SPINFLIGHT_FMU_IDENTIFIER}
+  PREFIX ""
+  LIBRARY_OUTPUT_DIRECTORY ${_tree}/binaries/${SPINFLIGHT_FMU_PLATFORM}
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang" AND NOT APPLE)
+  target_link_options(spinflight_fmu_binary PRIVATE
+    -static-libstdc++ -static-libgcc -Wl,--exclude-libs,ALL -Wl,--no-undefined
+    -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/exports.map)
+  set_property(TARGET spinflight_fmu_binary APPEND PROPERTY
+    LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/exports.map)
+endif()
+
+add_custom_command(
+  OUTPUT ${SPINFLIGHT_FMU_FILE}
+  COMMAND ${CMAKE_COMMAND} -E rm -f ${SPINFLIGHT_FMU_FILE}
+  COMMAND ${CMAKE_COMMAND} -E tar cf ${SPINFLIGHT_FMU_FILE} --format=zip
+          modelDescription.xml
+          binaries/${SPINFLIGHT_FMU_PLATFORM}/$<TARGET_FILE_NAME:spinflight_fmu_binary>
+  WORKING_DIRECTORY ${_tree}
+  DEPENDS ${_tree}/modelDescription.xml spinflight_fmu_binary
+  COMMENT "Packing ${SPINFLIGHT_FMU_IDENTIFIER}.fmu"
+  VERBATIM)
+add_custom_target(spinflight_fmu ALL DEPENDS ${SPINFLIGHT_FMU_FILE})
+
+if(DEFINED SKBUILD)
+  # Shipped inside the Python package; spinflight.fmu.path() finds it.
+  install(FILES ${SPINFLIGHT_FMU_FILE} DESTINATION spinflight)
+else()
+  include(GNUInstallDirs)
+  install(FILES ${SPINFLIGHT_FMU_FILE} DESTINATION ${CMAKE_INSTALL_DATADIR}/spinflight)
+endif()

@@ -1,0 +1,383 @@
+#include "model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "model_description.hpp"
+#include "serialization.hpp"
+#include "spinflight/parameters.hpp"
+#include "spinflight/presets.hpp"
+
+namespace spinflight::fmu {
+
+namespace {
+
+// A master that computes communication points as t0 + n h, or accumulates t += h, or counts in
+// nanoseconds, lands within this of the FMU's own time.
+double communication_tolerance(double t) { return 1e-10 * std::max(1.0, std::abs(t)); }
+
+std::string unit_suffix(const Variable& v) {
+    return std::string(v.unit) == "1" ? "" : std::string(" ") + v.unit;
+}
+
+std::string range_text(const ParameterInfo& p) {
+    const bool lo = std::isfinite(p.min), hi = std::isfinite(p.max);
+    std::string out;
+    if (lo && hi) {
+        out = std::string(p.min_inclusive ? "in [" : "in (") + format_real(p.min) + ", " +
+              format_real(p.max) + (p.max_inclusive ? "]" : ")");
+    } else if (lo) {
+        out = std::string(p.min_inclusive ? ">= " : "> ") + format_real(p.min);
+    } else if (hi) {
+        out = std::string(p.max_inclusive ? "<= " : "< ") + format_real(p.max);
+    } else {
+        return "finite";
+    }
+    return out + " and finite";
+}
+
+void check_value(const Variable& v, double value) {
+    const ParameterInfo& p = parameter_info(v.core);
+    try {
+        check_parameter(p, value);
+    } catch (const InvalidParameter&) {
+        throw ModelError(std::string(v.name) + " = " + format_real(value) + unit_suffix(v) +
+                         " is not allowed: " + v.name + " must be " + range_text(p));
+    }
+}
+
+// Layout of the serialised state; bump when the fields below change.
+constexpr std::uint32_t model_format = 1;
+
+// The core's StepperState is serialised field by field. If it gains a field this stops compiling:
+// add the field to write_stepper/read_stepper and bump model_format.
+static_assert(sizeof(StepperState) == 816,
+              "spinflight::StepperState changed: update fmu/model.cpp serialisation");
+static_assert(sizeof(Scenario) == 27 * sizeof(double) + 3 * sizeof(double),
+              "spinflight::Scenario changed: update fmu/model.cpp serialisation");
+
+void write_event(Writer& w, const EventPoint& e) {
+    w.put<std::uint8_t>(e.found ? 1 : 0);
+    w.put<double>(e.t);
+    w.put_vector(e.y);
+}
+
+EventPoint read_event(Reader& r) {
+    EventPoint e;
+    e.found = r.get<std::uint8_t>() != 0;
+    e.t = r.get<double>();
+    r.get_vector(e.y);
+    return e;
+}
+
+void write_stepper(Writer& w, const StepperState& s) {
+    w.put<double>(s.t_start);
+    w.put<double>(s.t_prev);
+    w.put<double>(s.t);
+    w.put_vector(s.y_prev);
+    w.put_vector(s.y);
+    w.put_vector(s.f);
+    w.put<double>(s.h_last);
+    w.put<double>(s.h_next);
+    w.put<std::int64_t>(s.steps);
+    w.put<std::int64_t>(s.rhs_evaluations);
+    w.put<std::int8_t>(static_cast<std::int8_t>(s.status));
+    write_event(w, s.landing);
+    write_event(w, s.apex);
+    write_event(w, s.net);
+    const Validity& v = s.validity;
+    w.put<std::uint8_t>(v.bounded ? 1 : 0);
+    w.put<std::uint8_t>(v.spin_in_range ? 1 : 0);
+    w.put<double>(v.spin_rpm);
+    w.put<double>(v.speed_min);
+    w.put<double>(v.speed_max);
+    w.put<double>(v.time_outside);
+    w.put<double>(v.first_exit);
+    // The adaptive method's dense output is unused with RK4 but kept so the state is complete.
+    w.put_vector(s.dense.y1);
+    w.put_vector(s.dense.f1);
+    w.put<double>(s.dense.error);
+    for (const State& d : s.dense.dense) w.put_vector(d);
+}
+
+StepperState read_stepper(Reader& r) {
+    StepperState s;
+    s.t_start = r.get<double>();
+    s.t_prev = r.get<double>();
+    s.t = r.get<double>();
+    r.get_vector(s.y_prev);
+    r.get_vector(s.y);
+    r.get_vector(s.f);
+    s.h_last = r.get<double>();
+    s.h_next = r.get<double>();
+    s.steps = r.get<std::int64_t>();
+    s.rhs_evaluations = r.get<std::int64_t>();
+    const auto status = r.get<std::int8_t>();
+    if (status < 0 || status > static_cast<std::int8_t>(Status::invalid_input))
+        throw ModelError("the serialised FMU state has an unknown flight status");
+    s.status = static_cast<Status>(status);
+    s.landing = read_event(r);
+    s.apex = read_event(r);
+    s.net = read_event(r);
+    Validity& v = s.validity;
+    v.bounded = r.get<std::uint8_t>() != 0;
+    v.spin_in_range = r.get<std::uint8_t>() != 0;
+    v.spin_rpm = r.get<double>();
+    v.speed_min = r.get<double>();
+    v.speed_max = r.get<double>();
+    v.time_outside = r.get<double>();
+    v.first_exit = r.get<double>();
+    r.get_vector(s.dense.y1);
+    r.get_vector(s.dense.f1);
+    s.dense.error = r.get<double>();
+    for (State& d : s.dense.dense) r.get_vector(d);
+    if (!std::isfinite(s.t_start) || !std::isfinite(s.t) || !std::isfinite(s.t_prev) ||
+        s.t < s.t_prev || s.steps < 0)
+        throw ModelError("the serialised FMU state has inconsistent times");
+    return s;
+}
+
+}  // namespace
+
+Scenario default_scenario() {
+    Scenario s = preset("paper");
+    s.method = Method::rk4;
+    return s;
+}
+
+Model::Model()
+    : scenario_(default_scenario()),
+      wind_input_(scenario_.wind_x, scenario_.wind_y, scenario_.wind_z),
+      wind_in_use_(wind_input_) {}
+
+double& Model::real_parameter(Var v) {
+    return scenario_.*parameter_info(variable(v).core).member;
+}
+
+double Model::real_parameter(Var v) const {
+    return scenario_.*parameter_info(variable(v).core).member;
+}
+
+void Model::set_real(Var v, double value) {
+    const Variable& row = variable(v);
+    if (row.type != Type::real) throw ModelError(std::string(row.name) + " is not a Real variable");
+    if (row.causality == Causality::output)
+        throw ModelError(std::string(row.name) + " is an output and cannot be set");
+    check_value(row, value);
+    switch (v) {
+        case Var::wind_x: wind_input_[0] = value; break;
+        case Var::wind_y: wind_input_[1] = value; break;
+        case Var::wind_z: wind_input_[2] = value; break;
+        default: real_parameter(v) = value; break;
+    }
+}
+
+void Model::set_integer(Var v, int value) {
+    if (v != Var::aero_model)
+        throw ModelError(std::string(variable(v).name) + " is not an Integer variable");
+    if (value == aero_stepanek) {
+        scenario_.aero = AeroModel::stepanek;
+    } else if (value == aero_constant) {
+        scenario_.aero = AeroModel::constant;
+    } else {
+        throw ModelError("aero_model = " + std::to_string(value) +
+                         " is not allowed: aero_model must be " + std::to_string(aero_stepanek) +
+                         " (stepanek) or " + std::to_string(aero_constant) + " (constant)");
+    }
+}
+
+void Model::set_boolean(Var v, bool value) {
+    if (v != Var::surface_contact)
+        throw ModelError(std::string(variable(v).name) + " is not a settable Boolean variable");
+    scenario_.contact = value ? Contact::surface : Contact::center;
+}
+
+int Model::get_integer(Var v) const {
+    if (v != Var::aero_model)
+        throw ModelError(std::string(variable(v).name) + " is not an Integer variable");
+    return scenario_.aero == AeroModel::stepanek ? aero_stepanek : aero_constant;
+}
+
+bool Model::get_boolean(Var v) const {
+    if (v == Var::surface_contact) return scenario_.contact == Contact::surface;
+    if (v == Var::landed) return outputs().landed;
+    throw ModelError(std::string(variable(v).name) + " is not a Boolean variable");
+}
+
+Model::Outputs Model::outputs() const {
+    Outputs o{};
+    // Before initialisation the outputs are those at launch, from a stepper made for the purpose
+    // (it also validates the scenario, so bad parameters are reported here too).
+    std::optional<FlightStepper> provisional;
+    const FlightStepper* stepper = stepper_ ? &*stepper_ : nullptr;
+    if (!stepper) {
+        Scenario s = scenario_;
+        s.wind_x = wind_input_[0];
+        s.wind_y = wind_input_[1];
+        s.wind_z = wind_input_[2];
+        provisional.emplace(s, start_time_);
+        stepper = &*provisional;
+    }
+    const StepperState& st = stepper->state();
+    const double t = stepper_ ? time_ : start_time_;
+    if (st.landing.found && t >= st.landing.t) {
+        o.y = st.landing.y;
+        o.y.tail<3>().setZero();  // at rest on the ground
+        o.landed = true;
+    } else {
+        o.y = stepper->state_at(t);
+        o.landed = false;
+    }
+    if (st.landing.found && o.landed) {
+        o.landing_time = st.landing.t;
+        o.landing_x = st.landing.y[0];
+        o.landing_y = st.landing.y[1];
+        o.landing_speed = st.landing.y.tail<3>().norm();
+    }
+    return o;
+}
+
+double Model::get_real(Var v) const {
+    const Variable& row = variable(v);
+    if (row.type != Type::real) throw ModelError(std::string(row.name) + " is not a Real variable");
+    if (row.causality != Causality::output) {
+        switch (v) {
+            case Var::wind_x: return wind_input_[0];
+            case Var::wind_y: return wind_input_[1];
+            case Var::wind_z: return wind_input_[2];
+            default: return real_parameter(v);
+        }
+    }
+    const Outputs o = outputs();
+    switch (v) {
+        case Var::x: return o.y[0];
+        case Var::y: return o.y[1];
+        case Var::z: return o.y[2];
+        case Var::vx: return o.y[3];
+        case Var::vy: return o.y[4];
+        case Var::vz: return o.y[5];
+        case Var::speed: return o.y.tail<3>().norm();
+        case Var::landing_time: return o.landing_time;
+        case Var::landing_x: return o.landing_x;
+        case Var::landing_y: return o.landing_y;
+        case Var::landing_speed: return o.landing_speed;
+        default: break;
+    }
+    throw ModelError(std::string(row.name) + " has no value");
+}
+
+void Model::set_start_time(double t) {
+    if (!std::isfinite(t))
+        throw ModelError("startTime = " + format_real(t) + " s is not allowed: it must be finite");
+    start_time_ = time_ = t;
+}
+
+void Model::initialize() {
+    scenario_.wind_x = wind_input_[0];
+    scenario_.wind_y = wind_input_[1];
+    scenario_.wind_z = wind_input_[2];
+    stepper_.emplace(scenario_, start_time_);  // throws InvalidParameter for a bad scenario
+    wind_in_use_ = wind_input_;
+    time_ = start_time_;
+}
+
+StepOutcome Model::do_step(double t, double h) {
+    if (!stepper_) throw ModelError("fmi2DoStep before the model is initialised");
+    if (!std::isfinite(t))
+        throw ModelError("currentCommunicationPoint = " + format_real(t) + " s is not finite");
+    if (!std::isfinite(h) || h < 0.0)
+        throw ModelError("communicationStepSize = " + format_real(h) +
+                         " s is not allowed: it must be >= 0 and finite");
+    const double tol = communication_tolerance(time_);
+    if (std::abs(t - time_) > tol) {
+        std::ostringstream out;
+        out.precision(17);
+        out << "currentCommunicationPoint = " << t << " s is not the FMU's time " << time_
+            << " s (tolerance " << tol << " s)";
+        throw ModelError(out.str());
+    }
+    double target = t + h;
+    // A communication point on the RK4 grid (to rounding) is taken as that grid point, so that
+    // the outputs there are the grid values themselves.
+    const double step = scenario_.step;
+    const double n = std::round((target - start_time_) / step);
+    const double grid = start_time_ + n * step;
+    if (std::abs(grid - target) <=
+        64.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(target)))
+        target = grid;
+
+    FlightStepper& s = *stepper_;
+    while (!s.finished() && s.state().t < target) {
+        s.set_wind(wind_input_);
+        wind_in_use_ = wind_input_;
+        s.step();
+    }
+    if (s.state().status != Status::landed && s.finished() && s.state().t < target) {
+        time_ = s.state().t;
+        return StepOutcome::did_not_land;
+    }
+    time_ = target;
+    return StepOutcome::complete;
+}
+
+std::string Model::describe_end() const {
+    if (!stepper_) return "not initialised";
+    return spinflight::describe_end(scenario_, stepper_->state());
+}
+
+void Model::write(std::vector<char>& out) const {
+    Writer w(out);
+    w.put<std::uint32_t>(model_format);
+    const auto& table = parameter_table();
+    w.put<std::uint32_t>(static_cast<std::uint32_t>(table.size()));
+    for (const ParameterInfo& p : table) w.put<double>(scenario_.*p.member);
+    w.put<std::int32_t>(static_cast<std::int32_t>(scenario_.aero));
+    w.put<std::int32_t>(static_cast<std::int32_t>(scenario_.contact));
+    w.put<std::int32_t>(static_cast<std::int32_t>(scenario_.method));
+    w.put<double>(start_time_);
+    w.put<double>(time_);
+    w.put_vector(wind_input_);
+    w.put_vector(wind_in_use_);
+    w.put<std::uint8_t>(stepper_ ? 1 : 0);
+    if (stepper_) write_stepper(w, stepper_->state());
+}
+
+Model Model::read(const char* data, std::size_t size, std::size_t& offset) {
+    Reader r(data, size, offset);
+    if (r.get<std::uint32_t>() != model_format)
+        throw ModelError("the serialised FMU state has a different format version");
+    const auto& table = parameter_table();
+    if (r.get<std::uint32_t>() != table.size())
+        throw ModelError("the serialised FMU state comes from a different spinflight build");
+    Model m;
+    for (const ParameterInfo& p : table) m.scenario_.*p.member = r.get<double>();
+    const auto aero = r.get<std::int32_t>(), contact = r.get<std::int32_t>(),
+               method = r.get<std::int32_t>();
+    if (aero < 0 || aero > 1 || contact < 0 || contact > 1 ||
+        method != static_cast<std::int32_t>(Method::rk4))
+        throw ModelError("the serialised FMU state has an unknown model choice");
+    m.scenario_.aero = static_cast<AeroModel>(aero);
+    m.scenario_.contact = static_cast<Contact>(contact);
+    m.scenario_.method = static_cast<Method>(method);
+    m.start_time_ = r.get<double>();
+    m.time_ = r.get<double>();
+    r.get_vector(m.wind_input_);
+    r.get_vector(m.wind_in_use_);
+    const bool has_stepper = r.get<std::uint8_t>() != 0;
+    if (!std::isfinite(m.start_time_) || !std::isfinite(m.time_))
+        throw ModelError("the serialised FMU state has a non-finite time");
+    // Every value goes through the core's validation again, as if it had been set.
+    validate(m.scenario_);
+    if (has_stepper) {
+        const StepperState st = read_stepper(r);
+        m.stepper_.emplace(m.scenario_, st.t_start);
+        m.stepper_->restore(st);
+        m.stepper_->set_wind(m.wind_in_use_);
+    }
+    offset = r.offset();
+    return m;
+}
+
+}  // namespace spinflight::fmu

@@ -1,0 +1,242 @@
+#include "model_description.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <stdexcept>
+
+#include "model.hpp"
+#include "spinflight/parameters.hpp"
+
+namespace spinflight::fmu {
+
+namespace {
+
+const char* type_name(Type t) {
+    switch (t) {
+        case Type::real: return "Real";
+        case Type::integer: return "Enumeration";
+        case Type::boolean: return "Boolean";
+    }
+    return "";
+}
+
+const char* causality_name(Causality c) {
+    switch (c) {
+        case Causality::parameter: return "parameter";
+        case Causality::input: return "input";
+        case Causality::output: return "output";
+    }
+    return "";
+}
+
+const char* variability_name(Variability v) {
+    switch (v) {
+        case Variability::fixed: return "fixed";
+        case Variability::continuous: return "continuous";
+        case Variability::discrete: return "discrete";
+    }
+    return "";
+}
+
+std::string xml_escape(const std::string& text) {
+    std::string out;
+    for (char c : text) {
+        switch (c) {
+            case '&': out += "&amp;"; break;
+            case '<': out += "&lt;"; break;
+            case '>': out += "&gt;"; break;
+            case '"': out += "&quot;"; break;
+            default: out += c;
+        }
+    }
+    return out;
+}
+
+// Units with their SI base (FMI 2.0 UnitDefinitions); "1" is dimensionless and not declared.
+struct UnitDefinition {
+    const char* name;
+    const char* base;  // attributes of <BaseUnit>
+};
+constexpr UnitDefinition unit_definitions[] = {
+    {"kg", "kg=\"1\""},
+    {"m", "m=\"1\""},
+    {"s", "s=\"1\""},
+    {"m/s", "m=\"1\" s=\"-1\""},
+    {"m/s2", "m=\"1\" s=\"-2\""},
+    {"kg/m3", "kg=\"1\" m=\"-3\""},
+    {"deg", "rad=\"1\" factor=\"0.017453292519943295\""},
+    {"rpm", "s=\"-1\" rad=\"1\" factor=\"0.10471975511965977\""},
+};
+
+bool declared_unit(const std::string& unit) {
+    for (const auto& u : unit_definitions)
+        if (unit == u.name) return true;
+    return false;
+}
+
+// FNV-1a, 64 bits, from a given offset basis.
+std::uint64_t fnv1a(const std::string& text, std::uint64_t basis) {
+    std::uint64_t h = basis;
+    for (unsigned char c : text) {
+        h ^= c;
+        h *= 0x100000001b3ULL;
+    }
+    return h;
+}
+
+// Everything the XML says about the variables, as one canonical text.
+std::string canonical_table(const std::vector<ResolvedVariable>& vars) {
+    std::ostringstream out;
+    out << model_identifier << "\nfmi 2.0 co-simulation\n";
+    for (const auto& v : vars) {
+        out << v.row->name << '|' << v.value_reference << '|' << type_name(v.row->type) << '|'
+            << causality_name(v.row->causality) << '|' << variability_name(v.row->variability)
+            << '|' << v.row->unit << '|' << v.start << '|' << v.min << '|' << v.max << '|'
+            << v.row->description << '\n';
+    }
+    out << "aero_model:" << aero_stepanek << "=stepanek," << aero_constant << "=constant\n";
+    return out.str();
+}
+
+}  // namespace
+
+std::string format_real(double value) {
+    if (std::isnan(value)) return "NaN";
+    if (std::isinf(value)) return value > 0 ? "INF" : "-INF";
+    char buffer[40];
+    for (int precision = 1; precision <= 17; ++precision) {
+        std::snprintf(buffer, sizeof buffer, "%.*g", precision, value);
+        if (std::strtod(buffer, nullptr) == value) break;
+    }
+    return buffer;
+}
+
+std::vector<ResolvedVariable> resolved_variables() {
+    const Scenario defaults = default_scenario();
+    std::vector<ResolvedVariable> out;
+    for (std::size_t i = 0; i < variable_count; ++i) {
+        const Variable& row = variables[i];
+        ResolvedVariable v{&row, static_cast<unsigned>(i), "", "", ""};
+        const std::string core = row.core;
+        if (row.causality != Causality::output && core.empty())
+            throw std::logic_error(std::string(row.name) + " sets no core parameter");
+        if (core == "aero") {
+            v.start = std::to_string(defaults.aero == AeroModel::stepanek ? aero_stepanek
+                                                                          : aero_constant);
+        } else if (core == "contact") {
+            v.start = defaults.contact == Contact::surface ? "true" : "false";
+        } else if (!core.empty()) {
+            const ParameterInfo& p = parameter_info(core);
+            if (std::string(p.unit) != row.unit)
+                throw std::logic_error(std::string(row.name) + " is in " + row.unit +
+                                       " but the core's " + p.name + " is in " + p.unit);
+            v.start = format_real(defaults.*p.member);
+            if (std::isfinite(p.min)) v.min = format_real(p.min);
+            if (std::isfinite(p.max)) v.max = format_real(p.max);
+        }
+        out.push_back(v);
+    }
+    return out;
+}
+
+std::string model_guid() {
+    const std::string text = canonical_table(resolved_variables());
+    const std::uint64_t a = fnv1a(text, 0xcbf29ce484222325ULL);
+    const std::uint64_t b = fnv1a(text, 0x84222325cbf29ce4ULL);
+    char buffer[64];
+    std::snprintf(buffer, sizeof buffer, "{%08x-%04x-%04x-%04x-%04x%08x}",
+                  static_cast<unsigned>(a >> 32), static_cast<unsigned>((a >> 16) & 0xffff),
+                  static_cast<unsigned>(a & 0xffff), static_cast<unsigned>(b >> 48),
+                  static_cast<unsigned>((b >> 32) & 0xffff), static_cast<unsigned>(b & 0xffffffff));
+    return buffer;
+}
+
+std::string model_description_xml() {
+    const std::vector<ResolvedVariable> vars = resolved_variables();
+    std::ostringstream x;
+    x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+      << "<fmiModelDescription\n"
+      << "  fmiVersion=\"2.0\"\n"
+      << "  modelName=\"" << model_identifier << "\"\n"
+      << "  guid=\"" << model_guid() << "\"\n"
+      << "  description=\"Flight of a spinning ball under gravity, drag and the Magnus force "
+         "(spinflight core, classic RK4 with ground contact located inside the step). After "
+         "contact the ball rests at the contact point.\"\n"
+      << "  generationTool=\"spinflight " << SPINFLIGHT_VERSION << "\"\n"
+      << "  variableNamingConvention=\"flat\"\n"
+      << "  numberOfEventIndicators=\"0\">\n\n"
+      << "  <CoSimulation\n"
+      << "    modelIdentifier=\"" << model_identifier << "\"\n"
+      << "    canHandleVariableCommunicationStepSize=\"true\"\n"
+      << "    canGetAndSetFMUstate=\"true\"\n"
+      << "    canSerializeFMUstate=\"true\"\n"
+      << "    canNotUseMemoryManagementFunctions=\"true\"\n"
+      << "    canInterpolateInputs=\"false\"\n"
+      << "    maxOutputDerivativeOrder=\"0\"\n"
+      << "    providesDirectionalDerivative=\"false\"/>\n\n";
+
+    x << "  <UnitDefinitions>\n";
+    for (const auto& u : unit_definitions)
+        x << "    <Unit name=\"" << xml_escape(u.name) << "\"><BaseUnit " << u.base << "/></Unit>\n";
+    x << "  </UnitDefinitions>\n\n";
+
+    x << "  <TypeDefinitions>\n"
+      << "    <SimpleType name=\"AeroModel\">\n"
+      << "      <Enumeration>\n"
+      << "        <Item name=\"stepanek\" value=\"" << aero_stepanek
+      << "\" description=\"Stepanek (1988) tennis-ball fits of C_D and C_L\"/>\n"
+      << "        <Item name=\"constant\" value=\"" << aero_constant
+      << "\" description=\"constant drag_coefficient and lift_coefficient\"/>\n"
+      << "      </Enumeration>\n"
+      << "    </SimpleType>\n"
+      << "  </TypeDefinitions>\n\n";
+
+    x << "  <LogCategories>\n"
+      << "    <Category name=\"logStatusError\" description=\"rejected values and calls\"/>\n"
+      << "    <Category name=\"logStatusDiscard\" description=\"a flight that did not land\"/>\n"
+      << "    <Category name=\"logEvents\" description=\"ground contact\"/>\n"
+      << "  </LogCategories>\n\n";
+
+    x << "  <DefaultExperiment startTime=\"0\" stopTime=\"2\" stepSize=\"0.001\"/>\n\n";
+
+    x << "  <ModelVariables>\n";
+    for (const auto& v : vars) {
+        const Variable& row = *v.row;
+        x << "    <!-- index " << v.value_reference + 1 << " -->\n"
+          << "    <ScalarVariable name=\"" << row.name << "\" valueReference=\""
+          << v.value_reference << "\" causality=\"" << causality_name(row.causality)
+          << "\" variability=\"" << variability_name(row.variability) << "\"";
+        if (row.causality == Causality::output) x << " initial=\"calculated\"";
+        x << "\n      description=\"" << xml_escape(row.description) << "\">\n      <"
+          << type_name(row.type);
+        if (row.type == Type::integer) x << " declaredType=\"AeroModel\"";
+        const std::string unit = row.unit;
+        if (row.type == Type::real && unit != "1") {
+            if (!declared_unit(unit)) throw std::logic_error("undeclared unit " + unit);
+            x << " unit=\"" << xml_escape(unit) << "\"";
+        }
+        if (!v.min.empty()) x << " min=\"" << v.min << "\"";
+        if (!v.max.empty()) x << " max=\"" << v.max << "\"";
+        if (!v.start.empty()) x << " start=\"" << v.start << "\"";
+        x << "/>\n    </ScalarVariable>\n";
+    }
+    x << "  </ModelVariables>\n\n";
+
+    x << "  <ModelStructure>\n    <Outputs>\n";
+    // Outputs depend on the inputs only through the integration, not directly.
+    for (const auto& v : vars)
+        if (v.row->causality == Causality::output)
+            x << "      <Unknown index=\"" << v.value_reference + 1 << "\" dependencies=\"\"/>\n";
+    x << "    </Outputs>\n    <InitialUnknowns>\n";
+    for (const auto& v : vars)
+        if (v.row->causality == Causality::output)
+            x << "      <Unknown index=\"" << v.value_reference + 1 << "\"/>\n";
+    x << "    </InitialUnknowns>\n  </ModelStructure>\n\n"
+      << "</fmiModelDescription>\n";
+    return x.str();
+}
+
+}  // namespace spinflight::fmu
