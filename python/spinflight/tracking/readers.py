@@ -394,6 +394,11 @@ def _parse_vernier(source: str, numbered: list[tuple[int, str]], notes: list[str
     return tables
 
 
+def _has_time_column(line: str) -> bool:
+    cells = _cells(line, _delimiter(line))
+    return any(_role(_parse_header_cell(j, c, None)) == "t" for j, c in enumerate(cells))
+
+
 def parse_flight(
     text: str,
     source: str = "<text>",
@@ -442,8 +447,10 @@ def parse_flight(
     fmt = format
     header_index = i
     group_line: str | None = None
+    group_line_no = first_line
+    following = next((line for _, line in numbered[i + 1:] if line.strip()), "")
     if not any(d in first for d in ("\t", ",", ";")) and not _is_numeric_row(first.split(), " ") and (
-        _role(_parse_header_cell(0, first, None)) is None
+        _role(_parse_header_cell(0, first, None)) is None and _has_time_column(following)
     ):
         # Tracker: a first line such as "mass A" names the tracked object; the header follows.
         notes.append(first.strip())
@@ -460,10 +467,12 @@ def parse_flight(
         d = _delimiter(line)
         cells = _cells(line, d)
         if _is_numeric_row(cells, d):
+            if group_line is not None:
+                raise TrackingFileError(source, group_line_no, f"no time column (t or Time) in the header {group_line.strip()!r}")
             raise TrackingFileError(source, line_no, "data before any header: the first table line must name the columns (e.g. t (s), x (m), z (m))")
-        if any(_role(_parse_header_cell(j, c, None)) == "t" for j, c in enumerate(cells)):
+        if _has_time_column(line):
             break
-        group_line = line
+        group_line, group_line_no = line, line_no
         notes.append(line.strip())
         k += 1
     if k == len(numbered):
