@@ -18,13 +18,6 @@ from .options import add_model_options, add_output_options, finite_float, float_
 from .tolerance import _pair
 
 
-def _grid(text: str) -> tuple[int, int]:
-    try:
-        return parse_grid(text)
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
-
-
 def register(sub: Any) -> None:
     p = sub.add_parser(
         "map",
@@ -41,7 +34,7 @@ def register(sub: Any) -> None:
                    help="launch speeds (m/s, default %g,%g)" % DEFAULT_SPEED_RANGE)
     g.add_argument("--angle-range", type=_pair, metavar="LOW,HIGH", default=DEFAULT_ANGLE_RANGE,
                    help="launch angles (deg, default %g,%g)" % DEFAULT_ANGLE_RANGE)
-    g.add_argument("--grid", type=_grid, metavar="N|NxM", default=DEFAULT_GRID,
+    g.add_argument("--grid", metavar="N|NxM", default="%dx%d" % DEFAULT_GRID,
                    help="N x N launches, or N speeds x M angles (default %dx%d)" % DEFAULT_GRID)
     g.add_argument("--height", type=finite_float, help="launch height of the ball's centre (m)")
     g.add_argument("--threads", type=int, help="worker threads (default: every core)")
@@ -88,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
         spins=args.spins,
         speed_range=args.speed_range,
         angle_range=args.angle_range,
-        grid=args.grid,
+        grid=parse_grid(args.grid),
         threads=args.threads,
         progress=False if args.no_progress else None,
         **params,
