@@ -18,6 +18,9 @@ Vec3 launch_velocity(const Scenario& s) {
 
 Vec3 spin_vector(const Scenario& s) {
     Vec3 axis(s.spin_axis_x, s.spin_axis_y, s.spin_axis_z);
+    // Scale by the largest component first, so that huge or tiny axes keep their direction.
+    const double largest = axis.cwiseAbs().maxCoeff();
+    if (largest > 0.0) axis /= largest;
     const double n = axis.norm();
     if (n == 0.0) {
         const double az = s.azimuth * deg;

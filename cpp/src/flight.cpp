@@ -16,6 +16,7 @@ const char* to_string(Status s) {
         case Status::max_time_reached: return "max_time_reached";
         case Status::step_size_too_small: return "step_size_too_small";
         case Status::invalid_input: return "invalid_input";
+        case Status::non_finite: return "non_finite";
     }
     return "unknown";
 }
@@ -91,7 +92,8 @@ bool FlightStepper::try_step(double& t1, State& y1) {
         return true;
     }
     constexpr double eps = std::numeric_limits<double>::epsilon();
-    double h = st_.h_next;
+    // Never step past the time limit, so a flight that does not land stops at max_time.
+    double h = std::min(st_.h_next, st_.t_start + scenario_.max_time - t0);
     bool rejected = false;
     for (;;) {
         if (h < 64.0 * eps * std::max(1.0, std::abs(t0))) {
@@ -134,6 +136,10 @@ void FlightStepper::step() {
     double t1;
     State y1;
     if (!try_step(t1, y1)) return;
+    if (!y1.allFinite()) {
+        st_.status = Status::non_finite;
+        return;
+    }
     st_.t_prev = st_.t;
     st_.y_prev = st_.y;
     st_.t = t1;
@@ -238,6 +244,11 @@ std::string describe_end(const Scenario& s, const StepperState& st) {
         case Status::step_size_too_small:
             out << "the adaptive method could not meet rtol = " << s.rtol << ", atol = " << s.atol
                 << " at t = " << st.t << " s; loosen the tolerances or use method rk4";
+            break;
+        case Status::non_finite:
+            out << "the state became non-finite after t = " << st.t
+                << " s: the inputs are far outside any physical range (launch speed "
+                << s.speed << " m/s, spin " << s.spin << " rpm)";
             break;
         case Status::in_flight: out << "in flight at t = " << st.t << " s"; break;
         case Status::invalid_input: out << "invalid input"; break;

@@ -1,6 +1,7 @@
 #include "spinflight/parameters.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
 
@@ -10,11 +11,16 @@ namespace {
 
 constexpr double inf = std::numeric_limits<double>::infinity();
 
+// Shortest text that reads back as the same double (so -1e-9 prints as -1e-09, not
+// -1.0000000000000001e-09).
 std::string format_value(double v) {
-    std::ostringstream out;
-    out.precision(17);
-    out << v;
-    return out.str();
+    for (int digits = 6; digits <= 17; ++digits) {
+        std::ostringstream out;
+        out.precision(digits);
+        out << v;
+        if (!std::isfinite(v) || std::strtod(out.str().c_str(), nullptr) == v) return out.str();
+    }
+    return std::to_string(v);
 }
 
 std::string format_range(const ParameterInfo& p) {
@@ -30,7 +36,7 @@ std::string format_range(const ParameterInfo& p) {
     } else if (hi) {
         out << (p.max_inclusive ? "<= " : "< ") << p.max;
     } else {
-        out << "any finite value";
+        out << "a finite number";
     }
     return out.str();
 }
@@ -102,9 +108,10 @@ void check_parameter(const ParameterInfo& p, double value) {
     const bool below = p.min_inclusive ? value < p.min : value <= p.min;
     const bool above = p.max_inclusive ? value > p.max : value >= p.max;
     if (!std::isfinite(value) || below || above) {
+        const bool open = !std::isfinite(p.min) && !std::isfinite(p.max);
         throw InvalidParameter(p.name, std::string(p.name) + " = " + format_value(value) + " " +
                                            p.unit + " is not allowed: " + p.name + " must be " +
-                                           format_range(p) + " and finite");
+                                           format_range(p) + (open ? "" : " and finite"));
     }
 }
 

@@ -258,7 +258,14 @@ def simulate_no_spin(preset: str | None = "paper", **params: Any) -> FlightResul
 # ---------------------------------------------------------------------------------------------
 # Batches
 
-STATUS_NAMES = ("in_flight", "landed", "max_time_reached", "step_size_too_small", "invalid_input")
+STATUS_NAMES = (
+    "in_flight",
+    "landed",
+    "max_time_reached",
+    "step_size_too_small",
+    "invalid_input",
+    "non_finite",
+)
 
 
 @dataclass(frozen=True)

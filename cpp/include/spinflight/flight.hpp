@@ -20,6 +20,7 @@ enum class Status : std::int8_t {
     max_time_reached = 2,     // never came down within max_time
     step_size_too_small = 3,  // the adaptive method could not meet its tolerance
     invalid_input = 4,        // only in batches: the row's parameters were rejected
+    non_finite = 5,           // the state overflowed (inputs far outside any physical range)
 };
 const char* to_string(Status s);
 

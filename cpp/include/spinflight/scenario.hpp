@@ -43,8 +43,8 @@ struct Scenario {
     // Solver
     Method method = Method::adaptive;
     double step = 1e-3;        // s, RK4 step (the paper: h = 0.001 s)
-    double rtol = 1e-8;        // adaptive method (landing within ~1e-7 m; see benchmarks)
-    double atol = 1e-8;        // adaptive method, m and m/s
+    double rtol = 1e-10;       // adaptive method: landing within ~5e-10 m of the exact solution
+    double atol = 1e-10;       // adaptive method, m and m/s
     double max_time = 30.0;    // s; a flight that has not landed by then ends with a reason
 };
 

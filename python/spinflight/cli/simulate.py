@@ -30,8 +30,8 @@ def write_csv(result: FlightResult, path: str) -> None:
         w.writerow(["t (s)", "x (m)", "y (m)", "z (m)", "vx (m/s)", "vy (m/s)", "vz (m/s)", "cd", "cl"])
         for i in range(len(result.t)):
             w.writerow(
-                [f"{result.t[i]:.9g}", *(f"{v:.12g}" for v in result.position[i]),
-                 *(f"{v:.12g}" for v in result.velocity[i]),
+                [repr(float(result.t[i])), *(repr(float(v)) for v in result.position[i]),
+                 *(repr(float(v)) for v in result.velocity[i]),
                  f"{result.drag_coefficient[i]:.9g}", f"{result.lift_coefficient[i]:.9g}"]
             )
 

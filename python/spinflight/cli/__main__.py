@@ -1,0 +1,7 @@
+"""``python -m spinflight.cli`` runs the command line tool."""
+
+import sys
+
+from . import main
+
+sys.exit(main())
