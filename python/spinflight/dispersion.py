@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from .admissible import FAILED, IN, LONG, NET, OUTCOMES, classify, run_batch
+from .admissible import FAILED, IN, LONG, NET, classify, run_batch
 from .parameters import make_scenario, scenario_parameters
 
 #: Launch quantities that get an error, in the order they are drawn from the generator.

@@ -9,6 +9,8 @@ relative widening of a window against the paper's non-rotating ball (C_D 0.508, 
 
 Each boundary is bracketed by a scan (one batch call into the core) and then located with
 Brent's method to 1e-9 m/s or 1e-9 deg on the core's located events (net crossing, landing).
+The adaptive method runs at rtol = atol = 1e-11 here unless told otherwise (``BOUNDARY_SOLVER``),
+so that its boundaries match the paper's RK4 h = 1e-3 to about 1e-10.
 """
 
 from __future__ import annotations
@@ -34,6 +36,9 @@ DEFAULT_ANGLE_RANGE: tuple[float, float] = (-30.0, 60.0)
 SCAN_STEP = {"speed": 0.5, "angle": 0.5}
 #: Brent's method stops when the boundary is known to this width (m/s or deg).
 TOLERANCE = 1e-9
+#: Adaptive-method tolerances of the boundary flights unless given: tight enough that the located
+#: boundaries agree with RK4 h = 1e-3 to about 1e-10 (the core's default 1e-8 moves them by ~5e-8).
+BOUNDARY_SOLVER: dict[str, float] = {"rtol": 1e-11, "atol": 1e-11}
 
 BOUNDARIES = ("net", "baseline")
 VARIABLES = ("speed", "angle")
@@ -233,6 +238,7 @@ def _search(
             raise ValueError(f"kind = {kind!r} is not allowed: it must be one of {', '.join(BOUNDARIES)}")
     if variable in params:
         raise ValueError(f"{variable} is the searched variable: give its search range, not a value")
+    params = {**BOUNDARY_SOLVER, **params}
     default = DEFAULT_SPEED_RANGE if variable == "speed" else DEFAULT_ANGLE_RANGE
     lo, hi = _check_range(variable, default if search_range is None else search_range)
     step = SCAN_STEP[variable] if scan_step is None else float(scan_step)
@@ -457,7 +463,7 @@ def window_table(
                 windows=w,
             )
         )
-    resolved = make_scenario(preset, **params)
+    resolved = make_scenario(preset, **{**BOUNDARY_SOLVER, **params})
     from .parameters import scenario_parameters
 
     return ToleranceTable(

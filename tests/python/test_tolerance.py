@@ -6,7 +6,6 @@ from __future__ import annotations
 import json
 import math
 
-import numpy as np
 import pytest
 
 import spinflight
@@ -46,7 +45,7 @@ def test_rk4_and_adaptive_agree(table_adaptive, table_rk4) -> None:
     keys = ("v_net", "v_baseline", "angle_net", "angle_baseline")
     for a, b in zip(table_adaptive.rows, table_rk4.rows):
         for k in keys:
-            assert getattr(a, k) == pytest.approx(getattr(b, k), abs=5e-9), (a.spin, k)
+            assert getattr(a, k) == pytest.approx(getattr(b, k), abs=1e-9), (a.spin, k)
 
 
 def test_windows_and_gains_follow_the_definitions(table_adaptive) -> None:

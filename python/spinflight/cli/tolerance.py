@@ -71,7 +71,7 @@ def _outside(row: ToleranceRow) -> str:
 def format_table(table: ToleranceTable) -> str:
     """The table laid out like the paper's Table 2."""
     p = table.parameters
-    method = p["method"] + (f" h = {p['step']:g} s" if p["method"] == "rk4" else "")
+    method = p["method"] + (f" h = {p['step']:g} s" if p["method"] == "rk4" else f" rtol {p['rtol']:g}")
     a, v = f"{table.angle:g} deg", f"{table.speed:g} m/s"
     head1 = f"{'':>10}  {'speed at ' + a + ' (m/s)':^36}    {'angle at ' + v + ' (deg)':^36}"
     head2 = (f"{'spin, rpm':>10}  {'v_net':>8} {'v_base':>8} {'window':>8} {'gain, %':>9}"
