@@ -1,5 +1,7 @@
 #include "model_description.hpp"
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -17,7 +19,8 @@ namespace {
 const char* type_name(Type t) {
     switch (t) {
         case Type::real: return "Real";
-        case Type::integer: return "Enumeration";
+        // A plain Integer, not an Enumeration: some importers (libcosim) ignore Enumerations.
+        case Type::integer: return "Integer";
         case Type::boolean: return "Boolean";
     }
     return "";
@@ -107,11 +110,8 @@ std::string format_real(double value) {
     if (std::isnan(value)) return "NaN";
     if (std::isinf(value)) return value > 0 ? "INF" : "-INF";
     char buffer[40];
-    for (int precision = 1; precision <= 17; ++precision) {
-        std::snprintf(buffer, sizeof buffer, "%.*g", precision, value);
-        if (std::strtod(buffer, nullptr) == value) break;
-    }
-    return buffer;
+    const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);  // shortest round trip
+    return std::string(buffer, result.ptr);
 }
 
 std::vector<ResolvedVariable> resolved_variables() {
@@ -126,6 +126,8 @@ std::vector<ResolvedVariable> resolved_variables() {
         if (core == "aero") {
             v.start = std::to_string(defaults.aero == AeroModel::stepanek ? aero_stepanek
                                                                           : aero_constant);
+            v.min = std::to_string(std::min(aero_stepanek, aero_constant));
+            v.max = std::to_string(std::max(aero_stepanek, aero_constant));
         } else if (core == "contact") {
             v.start = defaults.contact == Contact::surface ? "true" : "false";
         } else if (!core.empty()) {
@@ -183,17 +185,6 @@ std::string model_description_xml() {
         x << "    <Unit name=\"" << xml_escape(u.name) << "\"><BaseUnit " << u.base << "/></Unit>\n";
     x << "  </UnitDefinitions>\n\n";
 
-    x << "  <TypeDefinitions>\n"
-      << "    <SimpleType name=\"AeroModel\">\n"
-      << "      <Enumeration>\n"
-      << "        <Item name=\"stepanek\" value=\"" << aero_stepanek
-      << "\" description=\"Stepanek (1988) tennis-ball fits of C_D and C_L\"/>\n"
-      << "        <Item name=\"constant\" value=\"" << aero_constant
-      << "\" description=\"constant drag_coefficient and lift_coefficient\"/>\n"
-      << "      </Enumeration>\n"
-      << "    </SimpleType>\n"
-      << "  </TypeDefinitions>\n\n";
-
     x << "  <LogCategories>\n"
       << "    <Category name=\"logStatusError\" description=\"rejected values and calls\"/>\n"
       << "    <Category name=\"logStatusDiscard\" description=\"a flight that did not land\"/>\n"
@@ -212,7 +203,6 @@ std::string model_description_xml() {
         if (row.causality == Causality::output) x << " initial=\"calculated\"";
         x << "\n      description=\"" << xml_escape(row.description) << "\">\n      <"
           << type_name(row.type);
-        if (row.type == Type::integer) x << " declaredType=\"AeroModel\"";
         const std::string unit = row.unit;
         if (row.type == Type::real && unit != "1") {
             if (!declared_unit(unit)) throw std::logic_error("undeclared unit " + unit);

@@ -34,7 +34,8 @@ enum class Variability { fixed, continuous, discrete };
     X(spin_axis_y, real, parameter, fixed, "spin_axis_y", "1", "spin axis, y component")           \
     X(spin_axis_z, real, parameter, fixed, "spin_axis_z", "1", "spin axis, z component")           \
     X(aero_model, integer, parameter, fixed, "aero", "1",                                          \
-      "aerodynamic coefficients: Stepanek (1988) tennis-ball fits or constant C_D, C_L")           \
+      "aerodynamic coefficients: 1 = Stepanek (1988) tennis-ball fits, 2 = constant "              \
+      "drag_coefficient and lift_coefficient")           \
     X(drag_coefficient, real, parameter, fixed, "cd", "1",                                         \
       "drag coefficient C_D of the constant model")                                                \
     X(lift_coefficient, real, parameter, fixed, "cl", "1",                                         \
@@ -100,7 +101,7 @@ constexpr Variable variables[variable_count] = {
 constexpr const Variable& variable(Var v) { return variables[static_cast<std::size_t>(v)]; }
 constexpr unsigned value_reference(Var v) { return static_cast<unsigned>(v); }
 
-// The aero_model enumeration: FMI item values (1-based, as FMI tools expect).
+// The values of aero_model (an Integer parameter; 1-based like FMI enumerations).
 constexpr int aero_stepanek = 1;
 constexpr int aero_constant = 2;
 

@@ -1,0 +1,58 @@
+"""``spinflight fmu``: write the FMI 2.0 co-simulation FMU, or list its variables."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from .. import fmu
+from .options import add_output_options, print_json
+
+
+def register(sub: Any) -> None:
+    p = sub.add_parser(
+        "fmu",
+        help="export the FMI 2.0 co-simulation FMU",
+        description="The FMI 2.0 co-simulation FMU over the same core as 'spinflight simulate' "
+        "(RK4 at solver_step; defaults from the paper preset).",
+    )
+    actions = p.add_subparsers(dest="action", metavar="ACTION", required=True)
+    e = actions.add_parser("export", help="write the FMU to a file", description="Write spinflight.fmu to FILE.fmu.")
+    e.add_argument("-o", "--output", required=True, metavar="FILE.fmu", help="file (or directory) to write")
+    add_output_options(e, plot=False)
+    e.set_defaults(func=run_export)
+    i = actions.add_parser("info", help="list the FMU's variables", description="List the variables of the shipped FMU.")
+    add_output_options(i, plot=False)
+    i.set_defaults(func=run_info)
+
+
+def run_export(args: argparse.Namespace) -> int:
+    written = fmu.export(args.output)
+    if args.json:
+        print_json({"path": str(written), "guid": fmu.guid(written), "bytes": written.stat().st_size})
+    else:
+        print(f"wrote {written} (FMI 2.0 co-simulation, GUID {fmu.guid(written)})")
+    return 0
+
+
+def run_info(args: argparse.Namespace) -> int:
+    variables = fmu.variables()
+    if args.json:
+        print_json(
+            {
+                "path": str(fmu.path()),
+                "guid": fmu.guid(),
+                "variables": [v.__dict__ for v in variables],
+            }
+        )
+        return 0
+    print(f"{fmu.path()}\nGUID {fmu.guid()}")
+    for causality in ("parameter", "input", "output"):
+        print(f"\n{causality}s:")
+        for v in variables:
+            if v.causality != causality:
+                continue
+            start = f" = {v.start}" if v.start is not None else ""
+            unit = f" [{v.unit}]" if v.unit else ""
+            print(f"  {v.value_reference:3d} {v.name}{start}{unit}  {v.description}")
+    return 0

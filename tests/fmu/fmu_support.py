@@ -1,0 +1,57 @@
+"""Helpers for the FMU tests: FMU names vs native keywords, and an independent interpolation."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+# FMU start-value name -> keyword of spinflight.simulate (same physical parameter).
+NATIVE_NAME = {
+    "mass": "mass",
+    "diameter": "diameter",
+    "air_density": "density",
+    "gravity": "gravity",
+    "launch_speed": "speed",
+    "launch_angle": "angle",
+    "launch_azimuth": "azimuth",
+    "launch_height": "height",
+    "spin_rate": "spin",
+    "spin_axis_x": "spin_axis_x",
+    "spin_axis_y": "spin_axis_y",
+    "spin_axis_z": "spin_axis_z",
+    "drag_coefficient": "cd",
+    "lift_coefficient": "cl",
+    "stepanek_k": "stepanek_k",
+    "drag_scale": "cd_scale",
+    "lift_scale": "cl_scale",
+    "solver_step": "step",
+    "max_time": "max_time",
+}
+
+
+def native_parameters(start_values: dict[str, Any]) -> dict[str, Any]:
+    """Keywords of spinflight.simulate for the FMU start values (always method rk4)."""
+    out: dict[str, Any] = {"method": "rk4"}
+    for name, value in start_values.items():
+        if name == "aero_model":
+            out["aero"] = {1: "stepanek", 2: "constant"}[value]
+        elif name == "surface_contact":
+            out["contact"] = "surface" if value else "center"
+        elif name.startswith("wind_"):
+            out[name] = value
+        else:
+            out[NATIVE_NAME[name]] = value
+    return out
+
+
+def hermite(t: np.ndarray, ts: np.ndarray, ys: np.ndarray, dys: np.ndarray) -> np.ndarray:
+    """Cubic Hermite interpolation of samples ys with derivatives dys (each row one sample)."""
+    i = np.clip(np.searchsorted(ts, t, side="right") - 1, 0, len(ts) - 2)
+    h = ts[i + 1] - ts[i]
+    s = ((t - ts[i]) / h)[:, None]
+    h = h[:, None]
+    h00 = 2 * s**3 - 3 * s**2 + 1
+    h10 = s**3 - 2 * s**2 + s
+    h01 = -2 * s**3 + 3 * s**2
+    h11 = s**3 - s**2
+    return h00 * ys[i] + h10 * h * dys[i] + h01 * ys[i + 1] + h11 * h * dys[i + 1]
