@@ -185,27 +185,30 @@ def scipy_landing(p: dict[str, Any], tol: float) -> tuple[float, float, int]:
 # Timing helpers ---------------------------------------------------------------------------------
 
 
-def per_call(fn: Callable[[], Any], calls: int, repeats: int) -> float:
-    """Median over ``repeats`` of the mean wall time of ``calls`` back-to-back calls (s)."""
+def per_call(fn: Callable[[], Any], calls: int, repeats: int) -> tuple[float, float]:
+    """Median over ``repeats`` of the mean wall time and of the mean CPU time of ``calls``
+    back-to-back calls (s). CPU time is this process's, all threads together."""
     fn()  # warm up: first-call costs are not what a user pays per flight
-    times = []
+    walls, cpus = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         for _ in range(calls):
             fn()
-        times.append((time.perf_counter() - t0) / calls)
-    return statistics.median(times)
+        walls.append((time.perf_counter() - t0) / calls)
+        cpus.append((time.process_time() - c0) / calls)
+    return statistics.median(walls), statistics.median(cpus)
 
 
-def wall(fn: Callable[[], Any], repeats: int) -> tuple[float, Any]:
-    """Median wall time (s) of ``repeats`` calls, and the last result."""
+def wall(fn: Callable[[], Any], repeats: int) -> tuple[float, float, Any]:
+    """Median wall and CPU time (s) of ``repeats`` calls, and the last result."""
     out = None
-    times = []
+    walls, cpus = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         out = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    return statistics.median(walls), statistics.median(cpus), out
 
 
 @dataclass
@@ -213,7 +216,8 @@ class Row:
     """One line of the per-flight table."""
 
     name: str
-    seconds: float  # per flight
+    seconds: float  # wall time per flight
+    cpu: float  # CPU time per flight, all threads together
     errors: list[float]  # |x - x_ref| per shot (m)
     rhs: float | None = None  # right-hand-side evaluations per flight (median)
 
@@ -294,8 +298,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     quick = args.quick
     repeats = 3 if quick else 5
-    batch_n = 40_000 if quick else 200_000
-    rk4_batch_n = 2_000 if quick else 10_000
+    batch_n = 20_000 if quick else 100_000
+    rk4_batch_n = 1_000 if quick else 5_000
 
     started = time.perf_counter()
     shots = make_shots()
@@ -313,87 +317,101 @@ def main(argv: list[str] | None = None) -> int:
 
     # spinflight single simulate() calls, call overhead and result arrays included.
     def single(name: str, calls: int, **extra: Any) -> Row:
-        times, xs, rhs = [], [], []
+        times, cpus, xs, rhs = [], [], [], []
         for shot in shots:
-            times.append(per_call(lambda: spinflight.simulate(**shot, **extra), calls, repeats))
+            t, c = per_call(lambda: spinflight.simulate(**shot, **extra), calls, repeats)
+            times.append(t)
+            cpus.append(c)
             r = spinflight.simulate(**shot, **extra)
             xs.append(r.landing.x)
             rhs.append(r.rhs_evaluations)
-        return Row(name, statistics.median(times), errors_of(xs), statistics.median(rhs))
+        return Row(name, statistics.median(times), statistics.median(cpus), errors_of(xs),
+                   statistics.median(rhs))
 
     rk4_row = single("spinflight rk4 h=1e-3, simulate()", 5 if quick else 10, method="rk4", step=RK4_STEP)
     rows.append(rk4_row)
-    adaptive_row = single("spinflight adaptive (rtol=atol=1e-10), simulate()", 20 if quick else 50)
+    default_tols = f"rtol={params[0]['rtol']:g}, atol={params[0]['atol']:g}"
+    adaptive_row = single(f"spinflight adaptive default ({default_tols}), simulate()", 20 if quick else 50)
     rows.append(adaptive_row)
 
     # scipy DOP853 at the issue's tolerance, and pure-Python RK4.
-    scipy_times, scipy_x, scipy_rhs = [], [], []
+    scipy_times, scipy_cpus, scipy_x, scipy_rhs = [], [], [], []
     for p in params:
-        scipy_times.append(per_call(lambda: scipy_landing(p, SCIPY_TOL), 1, repeats))
+        t, c = per_call(lambda: scipy_landing(p, SCIPY_TOL), 1, repeats)
+        scipy_times.append(t)
+        scipy_cpus.append(c)
         _, x, nfev = scipy_landing(p, SCIPY_TOL)
         scipy_x.append(x)
         scipy_rhs.append(nfev)
-    scipy_row = Row("scipy solve_ivp DOP853 rtol=atol=1e-10", statistics.median(scipy_times),
+    scipy_row = Row(f"scipy solve_ivp DOP853 rtol=atol={SCIPY_TOL:g}", statistics.median(scipy_times),
+                    statistics.median(scipy_cpus),
                     errors_of(scipy_x), statistics.median(scipy_rhs))
 
     # The loosest spinflight tolerance at least as accurate as scipy (worst shot against worst).
-    matched_tol = 1e-10
     matched_row = adaptive_row
-    for tol in (1e-11, 1e-12, 1e-13):
+    tol_name = f"default ({default_tols})"
+    tol_extra: dict[str, Any] = {}
+    first = math.floor(math.log10(min(params[0]["rtol"], params[0]["atol"])) + 1e-9) - 1
+    for tol in (10.0**e for e in range(first, -14, -1)):
         if matched_row.max_error <= scipy_row.max_error:
             break
-        matched_tol = tol
+        tol_name = f"rtol=atol={tol:g}"
+        tol_extra = {"rtol": tol, "atol": tol}
         matched_row = single(f"spinflight adaptive (rtol=atol={tol:g}), simulate()", 20 if quick else 50,
                              rtol=tol, atol=tol)
         rows.append(matched_row)
 
-    py_times, py_x = [], []
+    py_times, py_cpus, py_x = [], [], []
     for p in params:
-        py_times.append(per_call(lambda: python_rk4_landing(p), 1, max(1, repeats - 2)))
+        t, c = per_call(lambda: python_rk4_landing(p), 1, max(1, repeats - 2))
+        py_times.append(t)
+        py_cpus.append(c)
         py_x.append(python_rk4_landing(p)[1])
-    python_row = Row("pure-Python scalar RK4 h=1e-3", statistics.median(py_times), errors_of(py_x),
+    python_row = Row("pure-Python scalar RK4 h=1e-3", statistics.median(py_times),
+                     statistics.median(py_cpus), errors_of(py_x),
                      rk4_row.rhs)
 
     # Batches: the same shots, tiled.
-    def batch(n: int, threads: int | None, **extra: Any) -> tuple[float, spinflight.BatchResult]:
+    def batch(n: int, threads: int | None, **extra: Any) -> tuple[float, float, spinflight.BatchResult]:
         reps = -(-n // len(shots))
         cols = {k: np.tile([s[k] for s in shots], reps)[:n] for k in ("speed", "angle", "spin")}
-        seconds, result = wall(lambda: spinflight.simulate_batch(threads=threads, **cols, **extra),
-                               max(1, repeats - 2))
-        return seconds, result
+        return wall(lambda: spinflight.simulate_batch(threads=threads, **cols, **extra),
+                    max(1, repeats - 2))
 
     def batch_errors(result: spinflight.BatchResult) -> list[float]:
         return errors_of([float(x) for x in result.landing.x[: len(shots)]])
 
-    batch_rows: dict[tuple[str, int | None], tuple[float, spinflight.BatchResult]] = {}
-    tol_extra: dict[str, Any] = {} if matched_tol == 1e-10 else {"rtol": matched_tol, "atol": matched_tol}
+    batch_rows: dict[tuple[str, int | None], tuple[float, float, spinflight.BatchResult]] = {}
     for threads in (1, 2, None):
         batch_rows[("adaptive", threads)] = batch(batch_n, threads, **tol_extra)
+    if tol_extra:  # what users get without asking: the default tolerances
+        batch_rows[("default", None)] = batch(batch_n, None)
     for threads in (1, None):
         batch_rows[("rk4", threads)] = batch(rk4_batch_n, threads, method="rk4", step=RK4_STEP)
 
-    tol_name = f"rtol=atol={matched_tol:g}"
-    for (method, threads), (seconds, result) in batch_rows.items():
-        n = len(result)
-        label = f"{result.threads} threads" if threads is None else f"{threads} thread" + ("s" if threads > 1 else "")
+    what = {"adaptive": f"adaptive {tol_name}", "default": f"adaptive default ({default_tols})",
+            "rk4": "rk4 h=1e-3"}
+    for (method, threads), (seconds, cpu, result) in batch_rows.items():
         if threads is None:
             label = f"all ({result.threads}) threads"
-        what = f"adaptive {tol_name}" if method == "adaptive" else "rk4 h=1e-3"
-        rows.append(Row(f"spinflight batch {what}, {label}", seconds / n, batch_errors(result),
-                        matched_row.rhs if method == "adaptive" else rk4_row.rhs))
+        else:
+            label = f"{threads} thread" + ("s" if threads > 1 else "")
+        rhs = {"adaptive": matched_row.rhs, "default": adaptive_row.rhs, "rk4": rk4_row.rhs}[method]
+        rows.append(Row(f"spinflight batch {what[method]}, {label}", seconds / len(result),
+                        cpu / len(result), batch_errors(result), rhs))
     rows.append(python_row)
     rows.append(scipy_row)
 
     # Right-hand side cost.
     scenario = spinflight.make_scenario(**shots[0])
     state = _core.initial_state(scenario)
-    ns_derivative = per_call(lambda: _core.derivative(scenario, state), 2000, repeats) * 1e9
+    ns_derivative = per_call(lambda: _core.derivative(scenario, state), 2000, repeats)[0] * 1e9
     ns_core_timer = None
     if hasattr(_core, "time_rhs"):
         ns_core_timer = _core.time_rhs(scenario, 2_000_000 if not quick else 500_000) * 1e9
     rhs0, y0, _ = python_model(params[0])
-    ns_python_rhs = per_call(lambda: rhs0(*y0), 5000, repeats) * 1e9
-    t_rk4_batch1 = batch_rows[("rk4", 1)][0] / len(batch_rows[("rk4", 1)][1])
+    ns_python_rhs = per_call(lambda: rhs0(*y0), 5000, repeats)[0] * 1e9
+    t_rk4_batch1 = batch_rows[("rk4", 1)][0] / len(batch_rows[("rk4", 1)][2])
     rk4_rhs_total = sum(spinflight.simulate(**s, method="rk4", step=RK4_STEP).rhs_evaluations for s in shots)
     ns_rk4_batch = t_rk4_batch1 / (rk4_rhs_total / len(shots)) * 1e9
     ns_rk4_single = rk4_row.seconds / rk4_row.rhs * 1e9  # type: ignore[operator]
@@ -412,12 +430,13 @@ def main(argv: list[str] | None = None) -> int:
           "batch rows are the same shots tiled")
     print()
     w = max(len(r.name) for r in rows)
-    head = f"  {'method':<{w}}  {'time/flight':>11}  {'flights/s':>11}  {'RHS/flight':>10}  {'x err max':>9}  {'x err median':>12}"
+    head = (f"  {'method':<{w}}  {'time/flight':>11}  {'cpu/flight':>11}  {'flights/s':>11}  {'RHS/flight':>10}"
+            f"  {'x err max':>9}  {'x err median':>12}")
     print(head)
     print("  " + "-" * (len(head) - 2))
     for r in rows:
         rhs = f"{r.rhs:10.0f}" if r.rhs is not None else f"{'':10}"
-        print(f"  {r.name:<{w}}  {fmt_time(r.seconds):>11}  {1.0 / r.seconds:11,.0f}  {rhs}  "
+        print(f"  {r.name:<{w}}  {fmt_time(r.seconds):>11}  {fmt_time(r.cpu):>11}  {1.0 / r.seconds:11,.0f}  {rhs}  "
               f"{r.max_error:9.1e}  {r.median_error:12.1e}")
     print()
     print("  right-hand side (one evaluation of dy/dt)")
@@ -437,36 +456,45 @@ def main(argv: list[str] | None = None) -> int:
           f"landings/s ({mem['landed']:,.0f} of {BIG_BATCH:,} landed)")
     print()
 
-    t_b1 = batch_rows[("adaptive", 1)][0] / len(batch_rows[("adaptive", 1)][1])
-    t_b2 = batch_rows[("adaptive", 2)][0] / len(batch_rows[("adaptive", 2)][1])
-    res_all = batch_rows[("adaptive", None)][1]
+    t_b1 = batch_rows[("adaptive", 1)][0] / len(batch_rows[("adaptive", 1)][2])
+    c_b1 = batch_rows[("adaptive", 1)][1] / len(batch_rows[("adaptive", 1)][2])
+    t_b2 = batch_rows[("adaptive", 2)][0] / len(batch_rows[("adaptive", 2)][2])
+    res_all = batch_rows[("adaptive", None)][2]
     t_ball = batch_rows[("adaptive", None)][0] / len(res_all)
-    landings_all = float(res_all.landed.sum()) / batch_rows[("adaptive", None)][0]
+    landings_key = ("default", None) if ("default", None) in batch_rows else ("adaptive", None)
+    landings_all = float(batch_rows[landings_key][2].landed.sum()) / batch_rows[landings_key][0]
     # Per-flight accuracy of the flights being compared with scipy.
     acc_note = (f"max x err {matched_row.max_error:.1e} vs scipy {scipy_row.max_error:.1e} m"
                 f" ({tol_name})")
-    targets = [
+    as_accurate = matched_row.max_error <= scipy_row.max_error
+    # (what, measured from wall time, the same from CPU time or None, target, met?, unit)
+    targets: list[tuple[str, float, float | None, str, bool | None, str]] = [
         ("RK4 h=1e-3 simulate() vs pure-Python RK4, per flight", python_row.seconds / rk4_row.seconds,
-         ">= 40x", python_row.seconds / rk4_row.seconds >= 40, "x"),
-        (f"adaptive batch (all {res_all.threads} threads) vs scipy DOP853, per flight", scipy_row.seconds / t_ball,
-         ">= 300x", scipy_row.seconds / t_ball >= 300 and matched_row.max_error <= scipy_row.max_error, "x"),
+         python_row.cpu / rk4_row.cpu, ">= 40x", python_row.seconds / rk4_row.seconds >= 40, "x"),
+        (f"adaptive batch (all {res_all.threads} threads) vs scipy DOP853, per flight",
+         scipy_row.seconds / t_ball, None, ">= 300x", scipy_row.seconds / t_ball >= 300 and as_accurate, "x"),
         ("adaptive batch (1 thread) vs scipy DOP853, per flight", scipy_row.seconds / t_b1,
-         "(per core)", None, "x"),
+         scipy_row.cpu / c_b1, "(per core)", None, "x"),
         ("adaptive simulate() vs scipy DOP853, per flight", scipy_row.seconds / matched_row.seconds,
-         ">= 100x", scipy_row.seconds / matched_row.seconds >= 100 and matched_row.max_error <= scipy_row.max_error,
-         "x"),
-        (f"batch landings/s, all ({res_all.threads}) threads", landings_all, ">= 200000",
-         landings_all >= 200_000, ""),
-        ("batch speedup 1 -> 2 threads", t_b1 / t_b2, ">= 1.7x", t_b1 / t_b2 >= 1.7, "x"),
-        (f"memory of a {BIG_BATCH:,}-launch batch (MB)", mem["growth"], "< 200 MB", mem["growth"] < 200, ""),
+         scipy_row.cpu / matched_row.cpu, ">= 100x",
+         scipy_row.seconds / matched_row.seconds >= 100 and as_accurate, "x"),
+        (f"batch landings/s, default tolerances, all ({res_all.threads}) threads", landings_all, None,
+         ">= 200000", landings_all >= 200_000, ""),
+        ("batch speedup 1 -> 2 threads", t_b1 / t_b2, None, ">= 1.7x", t_b1 / t_b2 >= 1.7, "x"),
+        (f"memory of a {BIG_BATCH:,}-launch batch (MB)", mem["growth"], None, "< 200 MB",
+         mem["growth"] < 200, ""),
     ]
+
+    def shown(value: float, unit: str) -> str:
+        return f"{value:,.1f}{unit}" if value < 1e4 else f"{value:,.0f}{unit}"
+
     tw = max(len(t[0]) for t in targets)
-    print(f"  {'target (speed issue)':<{tw}}  {'measured':>12}  {'target':>11}  verdict")
-    print("  " + "-" * (tw + 36))
-    for name, value, target, ok, unit in targets:
-        shown = f"{value:,.1f}{unit}" if value < 1e4 else f"{value:,.0f}{unit}"
+    print(f"  {'target (speed issue)':<{tw}}  {'measured':>12}  {'from CPU':>10}  {'target':>11}  verdict")
+    print("  " + "-" * (tw + 48))
+    for name, value, cpu_value, target, ok, unit in targets:
+        cpu_text = shown(cpu_value, unit) if cpu_value is not None else ""
         verdict = "" if ok is None else ("met" if ok else "NOT MET")
-        print(f"  {name:<{tw}}  {shown:>12}  {target:>11}  {verdict}")
+        print(f"  {name:<{tw}}  {shown(value, unit):>12}  {cpu_text:>10}  {target:>11}  {verdict}")
     print(f"  accuracy of the adaptive flights compared with scipy: {acc_note}")
     print(f"\n  total benchmark time {time.perf_counter() - started:.1f} s, "
           f"load average {os.getloadavg()[0]:.2f} at the end")
