@@ -48,7 +48,7 @@ def format_map(result: AdmissibleMap) -> str:
     fr = result.fractions()
     n, m = result.speeds.size, result.angles.size
     lines = [
-        f"Admissible launches, preset {result.preset or '(none)'}: speeds {result.speed_range[0]:g}..."
+        f"Admissible launches, preset {result.preset or '(none)'}: speeds {result.speed_range[0]:g}.."
         f"{result.speed_range[1]:g} m/s x angles {result.angle_range[0]:g}..{result.angle_range[1]:g} deg, "
         f"{n} x {m} grid (cell {result.cell_area:.4g} m/s*deg), {result.threads} threads",
         "",
