@@ -44,8 +44,12 @@ T0_WINDOW = 0.05
 #: Finite-difference steps: absolute for the launch, relative (x max(|p|, 1)) for the rest.
 FD_STEP = {"speed": 1e-4, "angle": 1e-4, "height": 1e-5, "spin": 0.05}
 FD_RELATIVE = 1e-5
-#: Above this condition number of the column-scaled Jacobian a parameter is not identifiable.
-CONDITION_LIMIT = 1e8
+#: Above this condition number of the column-scaled Jacobian some combination of parameters is
+#: determined a million times worse than the best one: reported as not identifiable.
+CONDITION_LIMIT = 1e6
+#: Trust-region subproblem solver: "lsmr" needs only products with J, no LAPACK factorisation
+#: of the tall Jacobian (which threaded BLAS makes slow on a busy machine).
+TR_SOLVER = "lsmr"
 #: Launch-plane parameters a fit may not use (the reading is two-dimensional).
 _NOT_FITTABLE = ("azimuth", "wind_y", "spin_axis_x", "spin_axis_y", "spin_axis_z", "step", "rtol", "atol", "max_time")
 
@@ -70,7 +74,7 @@ class FitResult:
     ``parameters`` maps display names (``spin``, or ``spin[1]`` for flight 1 of several) to
     :class:`FitParameter`; ``free`` lists the free ones in the order of ``covariance``.
     ``converged`` is the optimizer's verdict, ``identifiable`` whether the data pin down every
-    free parameter (column-scaled Jacobian condition number below 1e8); ``message`` says why
+    free parameter (column-scaled Jacobian condition number below 1e6); ``message`` says why
     not. ``comparisons`` are the flights against the fitted model.
     """
 
@@ -212,12 +216,11 @@ class _Problem:
 
     def jacobian(self, p: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
         centre = self.centre(p)
-        r0 = self._residuals(centre)
         launch, shared = self.unpack(p)
         offsets = np.cumsum([0] + [2 * len(f) for f in self.flights])
         jac = np.zeros((self.n_residuals, len(p)))
         rows: list[tuple[int, dict[str, float], dict[str, Any]]] = []
-        owners: list[tuple[int, int, float]] = []  # (column, flight, step)
+        owners: list[tuple[int, int, int, list[float]]] = []  # (column, flight, first row, steps)
         for j, slot in enumerate(self.slots):
             if slot.name == "t0":
                 f = slot.flight
@@ -229,22 +232,28 @@ class _Problem:
                 jac[offsets[f] + n: offsets[f + 1], j] = -s[:, 3]
                 continue
             h = FD_STEP.get(slot.name, FD_RELATIVE * max(abs(p[j]), 1.0))
-            if p[j] + h > upper[j]:
-                h = -h
-            q = p.copy()
-            q[j] += h
-            ql, qs = self.unpack(q)
+            # Central differences where the bounds allow, one-sided against the centre otherwise.
+            steps = [s for s in (h, -h) if lower[j] <= p[j] + s <= upper[j]]
             for f in range(len(self.flights)) if slot.flight is None else [slot.flight]:
-                rows.append((f, ql[f], qs))
-                owners.append((j, f, h))
+                first = len(rows)
+                for step in steps:
+                    q = p.copy()
+                    q[j] += step
+                    ql, qs = self.unpack(q)
+                    rows.append((f, ql[f], qs))
+                owners.append((j, f, first, steps))
         if rows:
             states = self._run(rows)
-            for (j, f, h), s in zip(owners, states):
-                n = len(s)
+            for j, f, first, steps in owners:
+                n = len(centre[f])
                 lo = offsets[f]
-                jac[lo: lo + n, j] = (s[:, 0] - centre[f][:, 0]) / h
-                jac[lo + n: lo + 2 * n, j] = (s[:, 1] - centre[f][:, 1]) / h
-        del r0
+                if len(steps) == 2:
+                    a, b = states[first], states[first + 1]
+                    span = steps[0] - steps[1]
+                else:
+                    a, b, span = states[first], centre[f], steps[0]
+                jac[lo: lo + n, j] = (a[:, 0] - b[:, 0]) / span
+                jac[lo + n: lo + 2 * n, j] = (a[:, 1] - b[:, 1]) / span
         return jac
 
 
@@ -281,7 +290,7 @@ def fit(
     Fitting ``cd``/``cl`` needs ``aero="constant"``; ``cd_scale``/``cl_scale`` the Stepanek model.
     """
     optimize = _require_scipy()
-    t_begin = time.perf_counter()
+    t_begin = time.perf_counter()  # after the (one-off) scipy import
     flight_list = [flights] if isinstance(flights, TrackedFlight) else list(flights)
     if not flight_list:
         raise ValueError("no flights to fit")
@@ -367,6 +376,7 @@ def fit(
     res = optimize.least_squares(
         problem.residuals, p0, jac=lambda p: problem.jacobian(p, lo_a, hi_a), bounds=(lo_a, hi_a),
         method="trf", x_scale="jac", max_nfev=max_evaluations,
+        tr_solver=TR_SOLVER if len(p0) > 2 else "exact",
     )
     p = res.x
     r = problem.residuals(p)
@@ -377,17 +387,29 @@ def fit(
     norms = np.linalg.norm(jac, axis=0)
     warnings: list[str] = []
     labels = [_display(s.name, s.flight, n_f) for s in slots]
-    zero = norms == 0
+    # A parameter whose finite-difference step moves no residual by more than 1e-8 m (far
+    # below the ~1e-5 m a step of any parameter the model uses makes) does not enter the model,
+    # e.g. spin with constant coefficients.
+    steps = np.array([1e-6 if sl.name == "t0" else FD_STEP.get(sl.name, FD_RELATIVE * max(abs(v), 1.0))
+                      for sl, v in zip(slots, p)])
+    zero = np.max(np.abs(jac), axis=0) * steps < 1e-8
     if np.any(zero):
         names = ", ".join(lab for lab, z in zip(labels, zero) if z)
         identifiable, cond = False, math.inf
-        message = f"not identifiable: the data do not depend on {names}; fix it or give more data"
+        message = f"not identifiable: the model does not depend on {names} here; fix it"
         cov = np.full((n, n), math.nan)
     else:
-        u, sv, vt = np.linalg.svd(jac / norms, full_matrices=False)
+        # Singular values and vectors of the column-scaled Jacobian from its small normal
+        # matrix (an n x n eigenproblem instead of a LAPACK factorisation of the tall J).
+        scaled = jac / norms
+        lam, vec = np.linalg.eigh(scaled.T @ scaled)
+        order = np.argsort(lam)[::-1]
+        sv = np.sqrt(np.clip(lam[order], 0.0, None))
+        vt = vec[:, order].T
         cond = float(sv[0] / sv[-1]) if sv[-1] > 0 else math.inf
         identifiable = cond < CONDITION_LIMIT
-        inv = np.where(sv > sv[0] / 1e15, 1.0 / np.maximum(sv, 1e-300) ** 2, 0.0)
+        kept = sv > sv[0] / 1e12
+        inv = np.where(kept, 1.0 / np.where(kept, sv, 1.0) ** 2, 0.0)
         cov = s2 * (vt.T * inv) @ vt / np.outer(norms, norms)
         if identifiable:
             message = "ok"
