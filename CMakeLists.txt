@@ -53,4 +53,7 @@ endif()
 
 if(SPINFLIGHT_BUILD_EXAMPLES)
   add_subdirectory(examples/cpp)
+  # C++ side of the benchmarks (run by hand, never as a test).
+  add_executable(bench_stepanek_forms benchmarks/stepanek_forms.cpp)
+  target_link_libraries(bench_stepanek_forms PRIVATE spinflight::core)
 endif()

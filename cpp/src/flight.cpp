@@ -45,7 +45,7 @@ FlightStepper::FlightStepper(const Scenario& s, double t_start)
     const ValidityRange range = validity_range(s);
     Validity& v = st_.validity;
     v.bounded = range.bounded;
-    v.spin_rpm = dynamics_.omega().norm() * 60.0 / (2.0 * 3.14159265358979323846);
+    v.spin_rpm = std::abs(s.spin);  // the axis is a unit vector: |omega| in rpm, exactly
     v.spin_in_range = !range.bounded || (v.spin_rpm >= range.spin_min && v.spin_rpm <= range.spin_max);
     const double u0 = dynamics_.air_speed(st_.y);
     v.speed_min = v.speed_max = u0;
