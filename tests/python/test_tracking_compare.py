@@ -152,3 +152,25 @@ def test_cli_compare_reports_bad_file_without_traceback(tmp_path, capsys):
     assert main(["compare", str(path)]) == 2
     err = capsys.readouterr().err
     assert f"{path}:3: column 'x': 'zz' is not a number" in err and "Traceback" not in err
+
+
+def test_batch_sample_times_and_per_flight_fallback_agree(monkeypatch):
+    from spinflight.tracking import model
+
+    if not model._has_sample_times():
+        pytest.skip("the core has no simulate_batch(sample_times=...)")
+    # Before launch, inside the flight, after ground contact (both paths extrapolate the ends).
+    tau = np.concatenate([[-0.004, -0.001], np.linspace(0.0, 0.9, 217), [0.72, 1.055, 1.15, 1.2]])
+    params = {"speed": np.array([26.0, 21.0]), "angle": np.array([8.0, 14.0]), "spin": np.array([3000.0, 800.0])}
+    monkeypatch.setattr(model, "USE_SAMPLE_TIMES", True)
+    batch = model.model_states(tau, **params)
+    monkeypatch.setattr(model, "USE_SAMPLE_TIMES", False)
+    single = model.model_states(tau, **params)
+    np.testing.assert_array_equal(batch.extrapolated, single.extrapolated)
+    assert batch.extrapolated[:, :2].all() and batch.extrapolated[:, -2:].all()
+    inside = ~batch.extrapolated
+    assert np.max(np.abs(batch.states[..., :2] - single.states[..., :2])[inside]) < 1e-8
+    # Extrapolated ends use different knots on the two paths: close near the ends, not equal.
+    near = (tau[None, :] > -0.01) & (tau[None, :] < batch.landing_t[:, None] + 0.02)
+    assert np.max(np.abs(batch.states[..., :2] - single.states[..., :2])[near]) < 1e-5
+    assert np.all(np.isfinite(batch.states)) and np.all(np.isfinite(single.states))

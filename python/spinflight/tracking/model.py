@@ -133,7 +133,7 @@ def _states_batch(times: np.ndarray, preset: str | None, n: int, params: Mapping
 
     lead = np.array([0.0, GRID_STEP])
     inside = np.unique(np.concatenate([lead, times[times >= 0.0]]))
-    batch = simulate_batch(preset, sample_times=inside, **params)  # type: ignore[call-arg]
+    batch = simulate_batch(preset, sample_times=inside, progress=False, **params)  # type: ignore[call-arg]
     if batch.errors:
         row, msg = next(iter(batch.errors.items()))
         raise ValueError(f"row {row}: {msg}")
