@@ -48,7 +48,7 @@ BIG_BATCH = 1_000_000
 # Shots ------------------------------------------------------------------------------------------
 
 
-def make_shots(n: int = 20, seed: int = 2026) -> list[dict[str, float]]:
+def make_shots(n: int = 20, seed: int = 2026) -> list[dict[str, Any]]:
     """n launches spread over 15-30 m/s, 0-20 deg and -3200..3200 rpm (stratified, shuffled)."""
     rng = np.random.default_rng(seed)
     strata = (np.arange(n) + 0.5) / n
@@ -269,7 +269,7 @@ angle = rng.uniform(0.0, 20.0, n)
 spin = rng.uniform(-3200.0, 3200.0, n)
 inputs = (speed.nbytes + angle.nbytes + spin.nbytes) / 2**20
 t0 = time.perf_counter()
-result = spinflight.simulate_batch(speed=speed, angle=angle, spin=spin, threads=None)
+result = spinflight.simulate_batch(speed=speed, angle=angle, spin=spin, threads=None, progress=False)
 seconds = time.perf_counter() - t0
 landed = int(result.landed.sum())
 print(base, peak_mb(), inputs, seconds, landed, result.threads)
@@ -305,6 +305,12 @@ def main(argv: list[str] | None = None) -> int:
     shots = make_shots()
     params = [spinflight.simulate(**shot).parameters for shot in shots]  # resolved, paper preset
     n_cpu = os.cpu_count() or 1
+    cpu_model = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu_model = next((ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name")), cpu_model)
+    except OSError:
+        pass
     load = os.getloadavg()
 
     # Reference landing points.
@@ -374,8 +380,8 @@ def main(argv: list[str] | None = None) -> int:
     # Batches: the same shots, tiled.
     def batch(n: int, threads: int | None, **extra: Any) -> tuple[float, float, spinflight.BatchResult]:
         reps = -(-n // len(shots))
-        cols = {k: np.tile([s[k] for s in shots], reps)[:n] for k in ("speed", "angle", "spin")}
-        return wall(lambda: spinflight.simulate_batch(threads=threads, **cols, **extra),
+        cols: dict[str, Any] = {k: np.tile([s[k] for s in shots], reps)[:n] for k in ("speed", "angle", "spin")}
+        return wall(lambda: spinflight.simulate_batch(threads=threads, progress=False, **cols, **extra),
                     max(1, repeats - 2))
 
     def batch_errors(result: spinflight.BatchResult) -> list[float]:
@@ -405,16 +411,22 @@ def main(argv: list[str] | None = None) -> int:
     # Right-hand side cost.
     scenario = spinflight.make_scenario(**shots[0])
     state = _core.initial_state(scenario)
-    ns_derivative = per_call(lambda: _core.derivative(scenario, state), 2000, repeats)[0] * 1e9
+    # CPU time throughout: on an idle machine it equals the wall time of these one-thread loops.
+    ns_derivative = per_call(lambda: _core.derivative(scenario, state), 2000, repeats)[1] * 1e9
     ns_core_timer = None
     if hasattr(_core, "time_rhs"):
         ns_core_timer = _core.time_rhs(scenario, 2_000_000 if not quick else 500_000) * 1e9
     rhs0, y0, _ = python_model(params[0])
-    ns_python_rhs = per_call(lambda: rhs0(*y0), 5000, repeats)[0] * 1e9
-    t_rk4_batch1 = batch_rows[("rk4", 1)][0] / len(batch_rows[("rk4", 1)][2])
-    rk4_rhs_total = sum(spinflight.simulate(**s, method="rk4", step=RK4_STEP).rhs_evaluations for s in shots)
-    ns_rk4_batch = t_rk4_batch1 / (rk4_rhs_total / len(shots)) * 1e9
-    ns_rk4_single = rk4_row.seconds / rk4_row.rhs * 1e9  # type: ignore[operator]
+    ns_python_rhs = per_call(lambda: rhs0(*y0), 5000, repeats)[1] * 1e9
+
+    def mean_rhs(**extra: Any) -> float:
+        return statistics.fmean(spinflight.simulate(**s, **extra).rhs_evaluations for s in shots)
+
+    c_rk4_batch1 = batch_rows[("rk4", 1)][1] / len(batch_rows[("rk4", 1)][2])
+    ns_rk4_batch = c_rk4_batch1 / mean_rhs(method="rk4", step=RK4_STEP) * 1e9
+    c_ad_batch1 = batch_rows[("adaptive", 1)][1] / len(batch_rows[("adaptive", 1)][2])
+    ns_ad_batch = c_ad_batch1 / mean_rhs(**tol_extra) * 1e9
+    ns_rk4_single = rk4_row.cpu / rk4_row.rhs * 1e9  # type: ignore[operator]
 
     # Memory of a 1M batch.
     mem = memory_of_big_batch(BIG_BATCH)
@@ -422,8 +434,8 @@ def main(argv: list[str] | None = None) -> int:
     # ---- Print -------------------------------------------------------------------------------
     print("spinflight speed benchmark" + (" (--quick)" if quick else ""))
     print(f"  spinflight {getattr(spinflight, '__version__', '?')}, Python {platform.python_version()}, "
-          f"numpy {np.__version__}, scipy {scipy.__version__}, {platform.machine()}, {n_cpu} logical CPUs, "
-          f"load average {load[0]:.2f} at start")
+          f"numpy {np.__version__}, scipy {scipy.__version__}")
+    print(f"  {cpu_model}, {n_cpu} logical CPUs, load average {load[0]:.2f} at start")
     print(f"  {len(shots)} shots (paper preset, no wind): 15-30 m/s, 0-20 deg, -3200..3200 rpm; "
           f"times are medians over the shots of the median of {repeats} repeats")
     print(f"  landing error = |x_land - x_ref| against scipy DOP853 at rtol=atol={REFERENCE_TOL:g}; "
@@ -435,17 +447,18 @@ def main(argv: list[str] | None = None) -> int:
     print(head)
     print("  " + "-" * (len(head) - 2))
     for r in rows:
-        rhs = f"{r.rhs:10.0f}" if r.rhs is not None else f"{'':10}"
-        print(f"  {r.name:<{w}}  {fmt_time(r.seconds):>11}  {fmt_time(r.cpu):>11}  {1.0 / r.seconds:11,.0f}  {rhs}  "
+        rhs_text = f"{r.rhs:10.0f}" if r.rhs is not None else f"{'':10}"
+        print(f"  {r.name:<{w}}  {fmt_time(r.seconds):>11}  {fmt_time(r.cpu):>11}  {1.0 / r.seconds:11,.0f}  {rhs_text}  "
               f"{r.max_error:9.1e}  {r.median_error:12.1e}")
     print()
-    print("  right-hand side (one evaluation of dy/dt)")
+    print("  right-hand side (one evaluation of dy/dt; CPU time)")
     print(f"    _core.derivative called from a Python loop (upper bound, call overhead) {ns_derivative:9.1f} ns")
     if ns_core_timer is not None:
         print(f"    _core.time_rhs (timed inside C++)                                       {ns_core_timer:9.1f} ns")
     else:
         print("    _core.time_rhs (timed inside C++)                                       not available")
     print(f"    rk4 batch, 1 thread: time per flight / RHS per flight (incl. stepping)  {ns_rk4_batch:9.1f} ns")
+    print(f"    adaptive batch, 1 thread: the same (incl. stepping, error control)      {ns_ad_batch:9.1f} ns")
     print(f"    rk4 simulate(): time per flight / RHS per flight (incl. call, arrays)   {ns_rk4_single:9.1f} ns")
     print(f"    pure-Python scalar RHS, per call                                        {ns_python_rhs:9.1f} ns")
     print()

@@ -18,7 +18,7 @@ from spinflight import NoLandingError
 NAN = math.nan
 
 
-def spread(n: int, seed: int = 6) -> dict[str, np.ndarray]:
+def spread(n: int, seed: int = 6) -> dict[str, Any]:
     """n launches over the Stepanek range and beyond, with lateral and head/tail wind."""
     rng = np.random.default_rng(seed)
     return {
@@ -151,7 +151,7 @@ def test_invalid_rows_are_reported_and_the_others_land() -> None:
     for i in (2, 4, 6):
         assert b.status[i] == 4 and b.status_name(i) == "invalid_input"
         assert b.steps[i] == 0
-        assert np.isnan(b.landing.x[i]) and np.isnan(b.landing.t[i]) and np.isnan(b.apex.z[i])
+        assert np.isnan(b.landing.x[i]) and np.isnan(b.landing.t[i]) and np.isnan(b.apex.t[i])
         assert not b.in_range[i]
     for i in (0, 1, 3, 5, 7):
         assert b.status[i] == 1
