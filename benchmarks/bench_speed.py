@@ -478,7 +478,7 @@ def main(argv: list[str] | None = None) -> int:
     landings_all = float(batch_rows[landings_key][2].landed.sum()) / batch_rows[landings_key][0]
     # Per-flight accuracy of the flights being compared with scipy.
     acc_note = (f"max x err {matched_row.max_error:.1e} vs scipy {scipy_row.max_error:.1e} m"
-                f" ({tol_name})")
+                f", {tol_name}")
     as_accurate = matched_row.max_error <= scipy_row.max_error
     # (what, measured from wall time, the same from CPU time or None, target, met?, unit)
     targets: list[tuple[str, float, float | None, str, bool | None, str]] = [
