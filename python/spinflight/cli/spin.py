@@ -100,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(s)
         return 0
-    print(f"spin     {abs(result.rpm):.1f} ± {result.rpm_stderr:.1f} rpm, {s['sense']} (axis {result.axis})")
+    print(f"spin     {abs(result.rpm):.1f} ± {result.rpm_stderr:.2g} rpm, {s['sense']} (axis {result.axis})")
     print(f"video    {s['frames']} frames at {result.fps:g} fps ({result.time_source}); ball in {s['ball_frames']}, "
           f"marker in {s['marker_frames']}, {s['used_frames']} used, {s['rejected']} rejected")
     print(f"fit      {s['duration']:.4f} s, residual {s['residual_deg']:.2f} deg RMS, "

@@ -18,6 +18,10 @@ class CalibrationError(ValueError):
     """Calibration points that cannot define a mapping (coincident, collinear, non-finite)."""
 
 
+def _fmt(point: Any) -> str:
+    return "(" + ", ".join(f"{float(c):g}" for c in point) + ")"
+
+
 def _points(values: Any, name: str, columns: int = 2) -> np.ndarray:
     arr = np.asarray(values, dtype=float)
     if arr.ndim == 1:
@@ -57,12 +61,12 @@ class ScaleCalibration:
         pixels = float(np.hypot(*(p[1] - p[0])))
         if pixels < 1.0:
             raise CalibrationError(
-                f"scale points {tuple(p[0])} and {tuple(p[1])} are {pixels:.3g} px apart: "
+                f"scale points {_fmt(p[0])} and {_fmt(p[1])} are {pixels:.3g} px apart: "
                 "they must be at least 1 px apart (ideally far apart, at the ends of a known length)"
             )
         vert = _points(self.vertical, "vertical direction")[0]
         if np.hypot(*vert) < 1e-9:
-            raise CalibrationError(f"vertical direction = {tuple(vert)} has zero length")
+            raise CalibrationError(f"vertical direction = {_fmt(vert)} has zero length")
         if self.direction not in (1, -1):
             raise CalibrationError(f"direction = {self.direction!r} must be +1 (rightwards) or -1 (leftwards)")
         _points(self.origin_world, "origin world position")
@@ -106,8 +110,8 @@ class ScaleCalibration:
         ex, ez = self._axes()
         return (
             f"scale {self.metres_per_pixel:.6g} m/px ({1 / self.metres_per_pixel:.6g} px/m) from "
-            f"{tuple(self.p1)}-{tuple(self.p2)} px = {self.distance:g} m; origin {tuple(self.origin)} px = "
-            f"{tuple(self.origin_world)} m; up ({ez[0]:.4g}, {ez[1]:.4g}), x ({ex[0]:.4g}, {ex[1]:.4g}) in pixels"
+            f"{_fmt(self.p1)}-{_fmt(self.p2)} px = {self.distance:g} m; origin {_fmt(self.origin)} px = "
+            f"{_fmt(self.origin_world)} m; up ({ez[0]:.4g}, {ez[1]:.4g}), x ({ex[0]:.4g}, {ex[1]:.4g}) in pixels"
         )
 
     def to_dict(self) -> dict[str, Any]:
@@ -150,7 +154,7 @@ def _check_spread(p: np.ndarray, name: str) -> None:
                 area = abs((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])) / 2
                 if n == 4 and area < 1e-3 * span**2:
                     raise CalibrationError(
-                        f"{name} {tuple(a)}, {tuple(b)}, {tuple(c)} are (nearly) on one line: "
+                        f"{name} {_fmt(a)}, {_fmt(b)}, {_fmt(c)} are (nearly) on one line: "
                         "no three of four homography points may be collinear"
                     )
 
@@ -271,7 +275,7 @@ def scale_calibration(
             raise CalibrationError(f"--vertical = {list(vertical)} must be four numbers U1,V1,U2,V2 (second point higher)")
         up = (vertical[2] - vertical[0], vertical[3] - vertical[1])
         if math.hypot(*up) < 1.0:
-            raise CalibrationError(f"--vertical points {tuple(vertical[:2])} and {tuple(vertical[2:])} coincide")
+            raise CalibrationError(f"--vertical points {_fmt(vertical[:2])} and {_fmt(vertical[2:])} coincide")
     if origin is not None and len(origin) != 2:
         raise CalibrationError(f"--origin = {list(origin)} must be two numbers U,V")
     return ScaleCalibration(

@@ -293,8 +293,8 @@ class BallDetector:
             return None
         # The ball colour next to each rim pixel (shading and texture vary over the ball): the
         # mean of the nearby core pixels, by a normalised box filter.
-        weight = cv2.blur(inner.astype(np.float32), (7, 7))
-        local = cv2.blur(roi * inner[:, :, None], (7, 7))
+        weight = cv2.blur(inner.astype(np.float32), (5, 5))
+        local = cv2.blur(roi * inner[:, :, None], (5, 5))
         local = np.where(weight[:, :, None] > 1e-3, local / np.maximum(weight, 1e-3)[:, :, None], ball)
         # Fraction of ball in each rim pixel: its colour along the background -> ball line.
         span = local - bg

@@ -97,7 +97,7 @@ def render_ball(
             dv_b = np.broadcast_to(dv, r2.shape)[inside]
             n = np.column_stack([du_b, -dv_b, np.sqrt(1.0 - r2[inside])])
             body = n @ rot  # rows: R^T n
-            shade = 0.62 + 0.38 * np.clip(n @ LIGHT, 0.0, None)
+            shade = 0.72 + 0.28 * np.clip(n @ LIGHT, 0.0, None)
             col[inside] = texture(body) * shade[:, None]
         acc += col
     acc /= len(centres)
@@ -108,13 +108,13 @@ def court_background(width: int, height: int, seed: int = 1) -> np.ndarray:
     """A static scene (float BGR): sky gradient, court surface, a court line and a net post."""
     rng = np.random.default_rng(seed)
     img = np.zeros((height, width, 3))
-    horizon = int(0.8 * height)
+    horizon = int(0.9 * height)
     s = np.linspace(0.0, 1.0, horizon)[:, None]
     img[:horizon] = (np.array([238.0, 210.0, 172.0]) * (1 - s) + np.array([214.0, 186.0, 150.0]) * s)[:, None, :]
     img[horizon:] = np.array([120.0, 112.0, 64.0])
     img[horizon + 4 : horizon + 7] = np.array([225.0, 225.0, 225.0])
     post = int(0.58 * width)
-    img[int(0.62 * height) : horizon + 6, post : post + 3] = np.array([70.0, 70.0, 70.0])
+    img[int(0.7 * height) : horizon + 6, post : post + 3] = np.array([70.0, 70.0, 70.0])
     img += rng.normal(0.0, 3.0, img.shape)  # fixed scene texture
     return img
 

@@ -281,16 +281,25 @@ def draw_preview(result: TrackResult, path: str, out: str, frame_index: int | No
         image = frame.copy()
     if image is None:
         raise VideoError(f"video {path!r}: frame {want} cannot be read for the preview")
-    # Draw at 4x sub-pixel precision (cv2 'shift') so that the marks sit where the centres are.
+    # Small videos are enlarged so that the marks can be told apart; marks are drawn with 4x
+    # sub-pixel precision (cv2 'shift') so that they sit where the centres are.
+    zoom = max(1, int(math.ceil(640 / image.shape[1])))
+    if zoom > 1:
+        image = cv2.resize(image, None, fx=zoom, fy=zoom, interpolation=cv2.INTER_NEAREST)
     s = 4
-    pts = np.round(result.pixel * (1 << s)).astype(np.int32)
-    cv2.polylines(image, [pts.reshape(-1, 1, 2)], False, (0, 200, 0), 1, cv2.LINE_AA, s)
+
+    def at(p: np.ndarray) -> np.ndarray:
+        # Pixel centres sit at integer coordinates; after enlarging, at zoom*(p + 0.5) - 0.5.
+        return np.round((zoom * (np.asarray(p, dtype=float) + 0.5) - 0.5) * (1 << s)).astype(np.int32)
+
+    pts = at(result.pixel)
+    cv2.polylines(image, [pts.reshape(-1, 1, 2)], False, (0, 160, 0), 1, cv2.LINE_AA, s)
     for (u, v), r, f in zip(pts, result.radius, result.frame):
-        rr = int(round(max(r, 2.0) * (1 << s)))
-        colour = (0, 255, 255) if f == want else (0, 200, 0)
-        cv2.circle(image, (int(u), int(v)), rr, colour, 1, cv2.LINE_AA, s)
-    for u, v in np.round(result.rejected_pixel).astype(int):
-        cv2.drawMarker(image, (int(u), int(v)), (0, 0, 255), cv2.MARKER_TILTED_CROSS, 8, 1)
+        if f == want:
+            cv2.circle(image, (int(u), int(v)), int(round(zoom * max(r, 2.0) * (1 << s))), (0, 255, 255), 1, cv2.LINE_AA, s)
+        cv2.circle(image, (int(u), int(v)), 2 << s, (0, 220, 0), -1, cv2.LINE_AA, s)
+    for u, v in at(result.rejected_pixel) >> s:
+        cv2.drawMarker(image, (int(u), int(v)), (0, 0, 255), cv2.MARKER_TILTED_CROSS, 10, 2)
     cal = result.calibration
     o = cal.world_to_pixel(np.array([[0.0, 0.0]]))[0]
     ppm = float(np.mean(cal.pixels_per_metre(o[None, :])))
@@ -298,9 +307,12 @@ def draw_preview(result: TrackResult, path: str, out: str, frame_index: int | No
     for axis, name in (((length, 0.0), "x"), ((0.0, length), "z")):
         tip = cal.world_to_pixel(np.array([axis]))[0]
         if np.all(np.isfinite(tip)) and np.all(np.isfinite(o)):
-            cv2.arrowedLine(image, tuple(int(c) for c in np.round(o)), tuple(int(c) for c in np.round(tip)), (255, 120, 0), 1, cv2.LINE_AA, tipLength=0.2)
-            cv2.putText(image, name, tuple(int(c) + 3 for c in np.round(tip)), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (255, 120, 0), 1, cv2.LINE_AA)
+            a0, a1 = tuple(int(c) for c in at(o) >> s), tuple(int(c) for c in at(tip) >> s)
+            cv2.arrowedLine(image, a0, a1, (255, 120, 0), 2, cv2.LINE_AA, tipLength=0.2)
+            cv2.putText(image, name, (a1[0] + 4, a1[1] + 4), cv2.FONT_HERSHEY_SIMPLEX, 0.6, (255, 120, 0), 2, cv2.LINE_AA)
     label = f"frame {want}: {len(result.frame)} tracked, {len(result.rejected_frame)} rejected"
-    cv2.putText(image, label, (5, 14), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (255, 255, 255), 1, cv2.LINE_AA)
+    (tw, th), _ = cv2.getTextSize(label, cv2.FONT_HERSHEY_SIMPLEX, 0.55, 1)
+    cv2.rectangle(image, (4, 4), (12 + tw, 14 + th), (40, 40, 40), -1)
+    cv2.putText(image, label, (8, 9 + th), cv2.FONT_HERSHEY_SIMPLEX, 0.55, (255, 255, 255), 1, cv2.LINE_AA)
     if not cv2.imwrite(out, image):
         raise OSError(f"cannot write preview image {out!r} (use a .png name in a writable folder)")
