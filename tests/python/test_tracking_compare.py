@@ -43,11 +43,11 @@ def test_paper_four_point_estimate_matches_hand_calculation():
 
 
 def test_polynomial_estimate_is_exact_on_a_quadratic_with_its_covariance():
-    t = 0.5 + np.arange(30) / 240.0
+    t = 0.5 + np.arange(90) / 240.0
     tau = t - t[0]
     x = 3.0 + 24.0 * tau - 6.0 * tau**2
     z = 1.2 + 4.0 * tau - 5.0 * tau**2
-    s = fit_initial_state(TrackedFlight.from_arrays(t, x, z))
+    s = fit_initial_state(TrackedFlight.from_arrays(t, x, z), window=0.1, degree=2)
     assert s.n_points == 25  # the first 0.1 s at 240 fps
     assert (s.x0, s.height, s.vx, s.vz) == pytest.approx((3.0, 1.2, 24.0, 4.0), abs=1e-9)
     assert s.t0 == 0.5

@@ -18,7 +18,7 @@ def add_tracking_options(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--vertical", metavar="COLUMN", help="vertical column: y, z or a header (default: z, else y)")
     g.add_argument("--data-set", metavar="NAME", help="Logger Pro data set (default: Latest, else the first)")
     g.add_argument("--initial", choices=METHODS, default="fit",
-                   help="launch estimate: fit = polynomial over the first 0.1 s (default), "
+                   help="launch estimate: fit = cubic over the first 0.3 s (default), "
                         "paper = mean derivative over the first four points")
     g = parser.add_argument_group("spin and wind (the launch itself comes from the data)")
     g.add_argument("--spin", type=finite_float, help="spin rate (rpm, + topspin; default: the preset's)")
