@@ -59,7 +59,7 @@ def _plot(result: Any, path: str) -> None:
     turns = result.angle / (2 * np.pi)
     fit = np.polyfit(result.t, turns, 1)
     ax.plot(result.t, turns, ".", ms=4, label="marker")
-    ax.plot(result.t, np.polyval(fit, result.t), "-", lw=1, label=f"{result.rpm:.0f} ± {result.rpm_stderr:.1f} rpm")
+    ax.plot(result.t, np.polyval(fit, result.t), "-", lw=1, label=f"{result.rpm:.1f} ± {result.rpm_stderr:.2g} rpm")
     ax.set_ylabel("marker angle (turns)")
     ax.legend(loc="best")
     ax.set_title(f"{result.source}: {result.fps:g} fps, axis {result.axis}")
