@@ -153,3 +153,16 @@ def test_from_arrays_checks_like_a_file():
         TrackedFlight.from_arrays(T, X, [1, 1, float("nan"), 1, 1, 1])
     with pytest.raises(TrackingFileError, match="time not increasing"):
         TrackedFlight.from_arrays(T[::-1], X, Y)
+
+
+def test_plain_csv_as_the_video_tracker_writes_it(tmp_path):
+    text = (
+        "# source: serve.mp4 (spinflight track)\n# calibration: 2 points, 0.0123 m/px\n# fps: 240\n"
+        "# frames: 9 read, 6 tracked, 1 rejected, 2 without ball\nt (s),x (m),z (m)\n"
+        + "".join(f"{t:.9f},{x:.6f},{y:.6f}\n" for t, x, y in zip(T, X, Y))
+    )
+    f = read_flight(write(tmp_path, "track.csv", text))
+    assert f.format == "csv" and f.notes[0] == "source: serve.mp4 (spinflight track)"
+    np.testing.assert_allclose(f.t, T, atol=1e-9)
+    np.testing.assert_array_equal(f.x, X)
+    np.testing.assert_array_equal(f.z, Y)
