@@ -174,3 +174,14 @@ def test_batch_sample_times_and_per_flight_fallback_agree(monkeypatch):
     near = (tau[None, :] > -0.01) & (tau[None, :] < batch.landing_t[:, None] + 0.02)
     assert np.max(np.abs(batch.states[..., :2] - single.states[..., :2])[near]) < 1e-5
     assert np.all(np.isfinite(batch.states)) and np.all(np.isfinite(single.states))
+
+
+def test_wind_vector_is_shared_by_every_row():
+    wind = (3.0, 0.0, 0.0)
+    f = synthetic_flight(25.0, 9.0, 2000.0, noise=0.0, wind=wind).flight
+    tau = f.t - f.t[0]
+    with_wind = model_states(tau, speed=[25.0, 25.0], angle=9.0, spin=2000.0, wind=wind)
+    np.testing.assert_array_equal(with_wind.x[0], f.x)
+    np.testing.assert_array_equal(with_wind.x[1], f.x)
+    calm = model_states(tau, speed=25.0, angle=9.0, spin=2000.0)
+    assert np.max(np.abs(calm.x[0] - f.x)) > 0.1

@@ -189,8 +189,8 @@ class _Problem:
         params: dict[str, Any] = {}
         for k in keys:
             values = [launch[k] if k in launch else shared[k] for _, launch, shared in rows]
-            if isinstance(values[0], str):
-                params[k] = values[0]
+            if all(np.array_equal(v, values[0]) for v in values[1:]) or isinstance(values[0], str):
+                params[k] = values[0]  # one value for every row (words, vectors such as wind)
             else:
                 params[k] = np.asarray(values, dtype=float)
         states = model_states(union, self.preset, **params)

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from ..parameters import VECTORS
 from ..simulation import simulate, simulate_batch
 
 #: Sampling step (s) of the fallback path; the Hermite error at 5 ms is below 1e-9 m.
@@ -81,7 +82,7 @@ def _read_grid(t: np.ndarray, pos: np.ndarray, vel: np.ndarray, times: np.ndarra
 def _rows(params: Mapping[str, Any]) -> int:
     n = None
     for name, value in params.items():
-        if isinstance(value, str) or np.ndim(value) == 0:
+        if isinstance(value, str) or np.ndim(value) == 0 or name in VECTORS:
             continue
         k = int(np.shape(value)[0])
         if n is not None and k != n:
@@ -92,7 +93,7 @@ def _rows(params: Mapping[str, Any]) -> int:
 
 def _row(params: Mapping[str, Any], r: int) -> dict[str, Any]:
     return {
-        k: (v if isinstance(v, str) or np.ndim(v) == 0 else np.asarray(v)[r].item())
+        k: (v if isinstance(v, str) or np.ndim(v) == 0 or k in VECTORS else np.asarray(v)[r].item())
         for k, v in params.items()
     }
 
@@ -101,7 +102,8 @@ def model_states(times: np.ndarray, preset: str | None = "paper", **params: Any)
     """The model's (x, z, vx, vz) at ``times`` (s after launch) for each row of ``params``.
 
     ``params`` are :func:`spinflight.simulate` keywords; numeric ones may be arrays of one length
-    (one flight per row), as in :func:`spinflight.simulate_batch`. The flight stays in the
+    (one flight per row), as in :func:`spinflight.simulate_batch`; vectors (``wind``,
+    ``spin_axis``) apply to every row. The flight stays in the
     launch plane (azimuth 0, no lateral wind) for the (x, z) reading to be the whole story.
     Raises ``ValueError`` for bad parameters and :class:`spinflight.NoLandingError` when a
     flight does not come down.
