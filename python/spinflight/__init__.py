@@ -22,6 +22,41 @@ from .simulation import (
 )
 
 
+#: Parts of the API that live in submodules with heavier imports (scipy, matplotlib, OpenCV):
+#: loaded on first use, so ``import spinflight`` stays fast.
+_LAZY = {
+    "tolerance": ("tolerance", None),
+    "admissible": ("admissible", None),
+    "dispersion": ("dispersion", None),
+    "tracking": ("tracking", None),
+    "video": ("video", None),
+    "fmu": ("fmu", None),
+    "plotting": ("plotting", None),
+    "window_table": ("tolerance", "window_table"),
+    "windows": ("tolerance", "windows"),
+    "boundaries": ("tolerance", "boundaries"),
+    "find_boundary": ("tolerance", "find_boundary"),
+    "BoundaryNotFound": ("tolerance", "BoundaryNotFound"),
+    "admissible_map": ("admissible", "admissible_map"),
+    "monte_carlo": ("dispersion", "dispersion"),
+    "read_flight": ("tracking", "read_flight"),
+    "compare": ("tracking", "compare"),
+    "fit": ("tracking", "fit"),
+}
+
+
+def __getattr__(name: str) -> object:
+    if name not in _LAZY:
+        raise AttributeError(f"module 'spinflight' has no attribute {name!r}")
+    import importlib
+
+    module_name, attribute = _LAZY[name]
+    module = importlib.import_module(f".{module_name}", __name__)
+    value = module if attribute is None else getattr(module, attribute)
+    globals()[name] = value
+    return value
+
+
 def parameter_table() -> list[dict]:
     """Every numeric parameter: name, unit, description and allowed range."""
     from . import _core
@@ -31,6 +66,23 @@ def parameter_table() -> list[dict]:
 
 __all__ = [
     "NO_SPIN",
+    "BoundaryNotFound",
+    "admissible",
+    "admissible_map",
+    "boundaries",
+    "compare",
+    "dispersion",
+    "find_boundary",
+    "fit",
+    "fmu",
+    "monte_carlo",
+    "plotting",
+    "read_flight",
+    "tolerance",
+    "tracking",
+    "video",
+    "window_table",
+    "windows",
     "BatchResult",
     "Event",
     "FlightResult",
