@@ -278,6 +278,12 @@ void Model::initialize() {
     scenario_.wind_x = wind_input_[0];
     scenario_.wind_y = wind_input_[1];
     scenario_.wind_z = wind_input_[2];
+    // Time must be able to move by one solver step at the latest time of the flight.
+    const double t_end = std::abs(start_time_) + scenario_.max_time;
+    if (scenario_.step < 1e3 * std::numeric_limits<double>::epsilon() * std::max(1.0, t_end))
+        throw ModelError("solver_step = " + format_real(scenario_.step) +
+                         " s is too small to advance time from startTime = " +
+                         format_real(start_time_) + " s");
     stepper_.emplace(scenario_, start_time_);  // throws InvalidParameter for a bad scenario
     wind_in_use_ = wind_input_;
     time_ = start_time_;
