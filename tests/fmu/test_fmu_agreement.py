@@ -117,7 +117,7 @@ def test_between_grid_points_agrees_to_1e_9(fmu_file, case):
     # And the FMU never moved the grid: landing as native.
     assert abs(r["landing_time"][-1] - native.landing.t) <= 1e-9
     assert abs(r["landing_x"][-1] - native.landing.x) <= 1e-9
-    assert h in (0.001, 0.004)
+    assert np.abs(np.rint(t[flying] / h) * h - t[flying]).max() > 1e-4  # really off the grid
 
 
 def test_variable_communication_steps(fmu_file):
