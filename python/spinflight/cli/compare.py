@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from ..tracking.compare import Comparison, compare
 from ..tracking.initial_state import METHODS
 from ..tracking.readers import FORMATS, TrackedFlight, read_flight
-from .options import add_model_options, add_output_options, finite_float, model_params, print_json, vector3
+from .options import add_model_options, add_output_options, finite_float, model_params, report, vector3
 
 
 def add_tracking_options(parser: argparse.ArgumentParser) -> None:
@@ -35,6 +36,17 @@ def model_options(args: argparse.Namespace) -> dict[str, Any]:
         if getattr(args, name, None) is not None:
             params[name] = getattr(args, name)
     return params
+
+
+def draw_comparisons(comparisons: Sequence[Comparison], title: str | None = None) -> Callable[[str], None]:
+    """``--plot`` of compare and fit (matplotlib is imported only when a figure is drawn)."""
+
+    def draw(path: str) -> None:
+        from ..tracking.plots import plot_comparisons
+
+        plot_comparisons(comparisons, path, title=title)
+
+    return draw
 
 
 def register(sub: Any) -> None:
@@ -82,14 +94,4 @@ def summary(c: Comparison) -> str:
 def run(args: argparse.Namespace) -> int:
     flight = read_flights(args, [args.file])[0]
     result = compare(flight, args.preset, initial_method=args.initial, **model_options(args))
-    if args.plot:
-        from ..tracking.plots import plot_comparisons
-
-        plot_comparisons([result], args.plot)
-    if args.json:
-        print_json(result.to_dict())
-    else:
-        print(summary(result))
-        if args.plot:
-            print(f"wrote figure to {args.plot}")
-    return 0
+    return report(args, result.to_dict, lambda: summary(result), draw_comparisons([result]))

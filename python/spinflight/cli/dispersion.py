@@ -5,8 +5,17 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ..dispersion import DEFAULT_SAMPLES, DEFAULT_SEED, DEFAULT_SIGMA, ERROR_NAMES, UNITS, Dispersion, dispersion
-from .options import add_model_options, add_output_options, finite_float, model_params, print_json
+from ..dispersion import (
+    DEFAULT_SAMPLES,
+    DEFAULT_SEED,
+    DEFAULT_SIGMA,
+    ERROR_NAMES,
+    UNITS,
+    Dispersion,
+    dispersion,
+    plot_dispersion,
+)
+from .options import add_batch_options, add_model_options, add_output_options, batch_options, finite_float, model_params, report
 
 
 def register(sub: Any) -> None:
@@ -26,8 +35,7 @@ def register(sub: Any) -> None:
     g.add_argument("--samples", type=int, default=DEFAULT_SAMPLES, help=f"number of samples (default {DEFAULT_SAMPLES})")
     g.add_argument("--seed", type=int, default=DEFAULT_SEED, help=f"random seed (default {DEFAULT_SEED})")
     g.add_argument("--level", type=finite_float, default=0.95, help="probability of the landing ellipse (default 0.95)")
-    g.add_argument("--threads", type=int, help="worker threads (default: every core)")
-    g.add_argument("--no-progress", action="store_true", help="never show a progress bar")
+    add_batch_options(g)
     add_output_options(p)
     p.set_defaults(func=run)
 
@@ -61,28 +69,13 @@ def _corr(d: Dispersion) -> float:
 
 
 def run(args: argparse.Namespace) -> int:
-    params = model_params(args)
-    if args.threads is not None and args.threads < 1:
-        raise ValueError(f"--threads {args.threads} is not allowed: it must be >= 1")
-    sigma = {name: getattr(args, f"sigma_{name}") for name in ERROR_NAMES}
     result = dispersion(
         args.preset,
-        sigma=sigma,
+        sigma={name: getattr(args, f"sigma_{name}") for name in ERROR_NAMES},
         samples=args.samples,
         seed=args.seed,
         level=args.level,
-        threads=args.threads,
-        progress=False if args.no_progress else None,
-        **params,
+        **batch_options(args),
+        **model_params(args),
     )
-    if args.plot:
-        from ..dispersion import plot_dispersion
-
-        plot_dispersion(result, args.plot)
-    if args.json:
-        print_json(result.to_dict())
-    else:
-        print(format_dispersion(result))
-        if args.plot:
-            print(f"wrote figure to {args.plot}")
-    return 0
+    return report(args, result.to_dict, lambda: format_dispersion(result), lambda path: plot_dispersion(result, path))

@@ -7,8 +7,8 @@ import math
 from typing import Any
 
 from ..tracking.fit import AERO, PER_FLIGHT, FitResult, fit
-from .compare import add_tracking_options, describe_flight, model_options, read_flights
-from .options import add_model_options, add_output_options, float_list, print_json
+from .compare import add_tracking_options, describe_flight, draw_comparisons, model_options, read_flights
+from .options import add_model_options, add_output_options, float_list, report
 
 
 def _names(text: str) -> list[str]:
@@ -99,14 +99,5 @@ def run(args: argparse.Namespace) -> int:
     model.pop("spin", None)
     result = fit(flights, args.free, args.preset, start=start, bounds=dict(args.bound),
                  initial_method=args.initial, **model)
-    if args.plot:
-        from ..tracking.plots import plot_comparisons
-
-        plot_comparisons(result.comparisons, args.plot, title="fitted: " + ", ".join(result.free))
-    if args.json:
-        print_json(result.to_dict())
-    else:
-        print(summary(result))
-        if args.plot:
-            print(f"wrote figure to {args.plot}")
-    return 0
+    title = "fitted: " + ", ".join(result.free)
+    return report(args, result.to_dict, lambda: summary(result), draw_comparisons(result.comparisons, title))

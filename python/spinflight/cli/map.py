@@ -13,9 +13,19 @@ from ..admissible import (
     AdmissibleMap,
     admissible_map,
     parse_grid,
+    plot_map,
 )
-from .options import add_model_options, add_output_options, finite_float, float_list, model_params, print_json
-from .tolerance import _pair
+from .options import (
+    add_batch_options,
+    add_height_option,
+    add_model_options,
+    add_output_options,
+    batch_options,
+    float_list,
+    pair,
+    report,
+    searched_model_params,
+)
 
 
 def register(sub: Any) -> None:
@@ -30,15 +40,14 @@ def register(sub: Any) -> None:
     g = p.add_argument_group("map")
     g.add_argument("--spins", type=float_list, metavar="RPM,...", default=list(DEFAULT_MAP_SPINS),
                    help="spin rates, one panel each (default %s)" % ",".join(f"{s:g}" for s in DEFAULT_MAP_SPINS))
-    g.add_argument("--speed-range", type=_pair, metavar="LOW,HIGH", default=DEFAULT_SPEED_RANGE,
+    g.add_argument("--speed-range", type=pair, metavar="LOW,HIGH", default=DEFAULT_SPEED_RANGE,
                    help="launch speeds (m/s, default %g,%g)" % DEFAULT_SPEED_RANGE)
-    g.add_argument("--angle-range", type=_pair, metavar="LOW,HIGH", default=DEFAULT_ANGLE_RANGE,
+    g.add_argument("--angle-range", type=pair, metavar="LOW,HIGH", default=DEFAULT_ANGLE_RANGE,
                    help="launch angles (deg, default %g,%g)" % DEFAULT_ANGLE_RANGE)
     g.add_argument("--grid", metavar="N|NxM", default="%dx%d" % DEFAULT_GRID,
                    help="N x N launches, or N speeds x M angles (default %dx%d)" % DEFAULT_GRID)
-    g.add_argument("--height", type=finite_float, help="launch height of the ball's centre (m)")
-    g.add_argument("--threads", type=int, help="worker threads (default: every core)")
-    g.add_argument("--no-progress", action="store_true", help="never show a progress bar")
+    add_height_option(g)
+    add_batch_options(g)
     g.add_argument("--full", action="store_true", help="with --json: include the outcome of every launch")
     add_output_options(p)
     p.set_defaults(func=run)
@@ -69,31 +78,14 @@ def format_map(result: AdmissibleMap) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    params = model_params(args)
-    for name in ("speed", "angle", "spin"):
-        params.pop(name, None)
-    if args.height is not None:
-        params["height"] = args.height
-    if args.threads is not None and args.threads < 1:
-        raise ValueError(f"--threads {args.threads} is not allowed: it must be >= 1")
     result = admissible_map(
         args.preset,
         spins=args.spins,
         speed_range=args.speed_range,
         angle_range=args.angle_range,
         grid=parse_grid(args.grid),
-        threads=args.threads,
-        progress=False if args.no_progress else None,
-        **params,
+        **batch_options(args),
+        **searched_model_params(args),
     )
-    if args.plot:
-        from ..admissible import plot_map
-
-        plot_map(result, args.plot)
-    if args.json:
-        print_json(result.to_dict(include_grid=args.full))
-    else:
-        print(format_map(result))
-        if args.plot:
-            print(f"wrote figure to {args.plot}")
-    return 0
+    return report(args, lambda: result.to_dict(include_grid=args.full), lambda: format_map(result),
+                  lambda path: plot_map(result, path))

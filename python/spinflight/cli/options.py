@@ -6,6 +6,7 @@ import argparse
 import json
 import math
 import sys
+from collections.abc import Callable
 from typing import Any
 
 from ..parameters import CHOICES, NUMERIC, presets
@@ -28,11 +29,28 @@ def float_list(text: str) -> list[float]:
         raise argparse.ArgumentTypeError(f"{text!r}: {exc}") from None
 
 
+_COUNTS = {2: "two", 3: "three", 4: "four", 5: "five"}
+
+
+def numbers(count: int, what: str) -> Callable[[str], list[float]]:
+    """An option type: exactly ``count`` comma-separated finite numbers, e.g. ``numbers(2, "LOW,HIGH")``."""
+
+    def parse(text: str) -> list[float]:
+        values = float_list(text)
+        if len(values) != count:
+            raise argparse.ArgumentTypeError(f"{text!r} must be {_COUNTS.get(count, count)} numbers {what}")
+        return values
+
+    return parse
+
+
+#: ``LOW,HIGH`` ranges (``--speed-range 10,30``).
+pair = numbers(2, "LOW,HIGH")
+
+
 def vector3(text: str) -> tuple[float, float, float]:
-    values = float_list(text)
-    if len(values) != 3:
-        raise argparse.ArgumentTypeError(f"{text!r} must be three numbers X,Y,Z")
-    return (values[0], values[1], values[2])
+    x, y, z = numbers(3, "X,Y,Z")(text)
+    return (x, y, z)
 
 
 def _help(name: str) -> str:
@@ -77,10 +95,36 @@ def add_model_options(parser: argparse.ArgumentParser, launch: bool = True) -> N
 
 def model_params(args: argparse.Namespace) -> dict[str, Any]:
     """Keyword parameters given on the command line (unset options are left out)."""
-    keys = _BALL + _AERO + _COURT + _SOLVER + ("aero", "contact", "method")
+    keys: tuple[str, ...] = _BALL + _AERO + _COURT + _SOLVER + ("aero", "contact", "method")
     if hasattr(args, "speed"):
         keys += _LAUNCH + ("spin_axis", "wind")
     return {k: getattr(args, k) for k in keys if getattr(args, k, None) is not None}
+
+
+def searched_model_params(args: argparse.Namespace) -> dict[str, Any]:
+    """Model keywords for commands that choose speed, angle and spin themselves (tolerance, map):
+    the model options and ``--height``."""
+    params = {k: v for k, v in model_params(args).items() if k not in ("speed", "angle", "spin")}
+    if args.height is not None:
+        params["height"] = args.height
+    return params
+
+
+def add_height_option(group: Any) -> None:
+    group.add_argument("--height", type=finite_float, help="launch height of the ball's centre (m)")
+
+
+def add_batch_options(group: Any) -> None:
+    """``--threads`` and ``--no-progress`` of the commands that run one large batch."""
+    group.add_argument("--threads", type=int, help="worker threads (default: every core)")
+    group.add_argument("--no-progress", action="store_true", help="never show a progress bar")
+
+
+def batch_options(args: argparse.Namespace) -> dict[str, Any]:
+    """``threads`` and ``progress`` keywords from :func:`add_batch_options`' options."""
+    if args.threads is not None and args.threads < 1:
+        raise ValueError(f"--threads {args.threads} is not allowed: it must be >= 1")
+    return {"threads": args.threads, "progress": False if args.no_progress else None}
 
 
 def add_output_options(parser: argparse.ArgumentParser, plot: bool = True) -> None:
@@ -105,3 +149,22 @@ def _clean(value: Any) -> Any:
 def print_json(obj: dict[str, Any]) -> None:
     json.dump(_clean(obj), sys.stdout, indent=2, allow_nan=False)
     sys.stdout.write("\n")
+
+
+def report(
+    args: argparse.Namespace,
+    data: Callable[[], dict[str, Any]],
+    text: Callable[[], str],
+    draw: Callable[[str], None] | None = None,
+) -> int:
+    """Finish a command of :func:`add_output_options`: draw ``--plot`` with ``draw(path)``, then
+    print either ``--json``'s object ``data()`` or the text report ``text()``."""
+    if args.plot and draw is not None:
+        draw(args.plot)
+    if args.json:
+        print_json(data())
+    else:
+        print(text())
+        if args.plot:
+            print(f"wrote figure to {args.plot}")
+    return 0

@@ -6,8 +6,8 @@ import argparse
 import csv
 from typing import Any
 
-from .options import finite_float, print_json
-from .track import _numbers, add_video_options, detector_settings, need_opencv
+from .options import finite_float, pair, print_json
+from .track import add_video_options, detector_settings, need_opencv
 
 
 def register(sub: Any) -> None:
@@ -40,7 +40,7 @@ def marker_settings(text: str) -> Any:
     if text in ("dark", "bright"):
         return MarkerSettings(kind=text)
     try:
-        lo, hi = _numbers(2, "LOW,HIGH")(text)
+        lo, hi = pair(text)
     except argparse.ArgumentTypeError:
         raise ValueError(f"--marker = {text!r} is not allowed: give dark, bright or a hue range LOW,HIGH (0-180)") from None
     if not (0 <= lo <= 180 and 0 <= hi <= 180):
@@ -90,10 +90,10 @@ def run(args: argparse.Namespace) -> int:
         import math
 
         with open(args.csv, "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(["frame", "t (s)", "angle (deg)"])
+            out = csv.writer(fh)
+            out.writerow(["frame", "t (s)", "angle (deg)"])
             for f, t, a in zip(result.frame, result.t, result.angle):
-                w.writerow([int(f), f"{t:.9f}", f"{math.degrees(a):.4f}"])
+                out.writerow([int(f), f"{t:.9f}", f"{math.degrees(a):.4f}"])
     if args.plot:
         _plot(result, args.plot)
     s = result.summary()

@@ -13,16 +13,19 @@ from ..tolerance import (
     DEFAULT_SPINS,
     ToleranceRow,
     ToleranceTable,
+    plot_table,
     window_table,
 )
-from .options import add_model_options, add_output_options, finite_float, float_list, model_params, print_json
-
-
-def _pair(text: str) -> tuple[float, float]:
-    values = float_list(text)
-    if len(values) != 2:
-        raise argparse.ArgumentTypeError(f"{text!r} must be two numbers LOW,HIGH")
-    return values[0], values[1]
+from .options import (
+    add_height_option,
+    add_model_options,
+    add_output_options,
+    finite_float,
+    float_list,
+    pair,
+    report,
+    searched_model_params,
+)
 
 
 def register(sub: Any) -> None:
@@ -41,10 +44,10 @@ def register(sub: Any) -> None:
                    help=f"launch angle of the speed window (deg, default {DEFAULT_ANGLE:g})")
     g.add_argument("--speed", type=finite_float, default=DEFAULT_SPEED,
                    help=f"launch speed of the angle window (m/s, default {DEFAULT_SPEED:g})")
-    g.add_argument("--height", type=finite_float, help="launch height of the ball's centre (m)")
-    g.add_argument("--speed-range", type=_pair, metavar="LOW,HIGH",
+    add_height_option(g)
+    g.add_argument("--speed-range", type=pair, metavar="LOW,HIGH",
                    help="speeds searched for the speed boundaries (m/s, default %g,%g)" % DEFAULT_SPEED_RANGE)
-    g.add_argument("--angle-range", type=_pair, metavar="LOW,HIGH",
+    g.add_argument("--angle-range", type=pair, metavar="LOW,HIGH",
                    help="angles searched for the angle boundaries (deg, default %g,%g)" % DEFAULT_ANGLE_RANGE)
     add_output_options(p)
     p.set_defaults(func=run)
@@ -107,11 +110,6 @@ def format_table(table: ToleranceTable) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    params = model_params(args)
-    for name in ("speed", "angle", "spin"):
-        params.pop(name, None)
-    if args.height is not None:
-        params["height"] = args.height
     table = window_table(
         args.preset,
         spins=args.spins,
@@ -119,16 +117,6 @@ def run(args: argparse.Namespace) -> int:
         speed=args.speed,
         speed_range=args.speed_range,
         angle_range=args.angle_range,
-        **params,
+        **searched_model_params(args),
     )
-    if args.plot:
-        from ..tolerance import plot_table
-
-        plot_table(table, args.plot)
-    if args.json:
-        print_json(table.to_dict())
-    else:
-        print(format_table(table))
-        if args.plot:
-            print(f"wrote figure to {args.plot}")
-    return 0
+    return report(args, table.to_dict, lambda: format_table(table), lambda path: plot_table(table, path))

@@ -7,17 +7,7 @@ import os
 from typing import Any
 
 from . import CommandError
-from .options import finite_float, float_list, print_json
-
-
-def _numbers(count: int, what: str) -> Any:
-    def parse(text: str) -> list[float]:
-        values = float_list(text)
-        if len(values) != count:
-            raise argparse.ArgumentTypeError(f"{text!r} must be {count} numbers {what}")
-        return values
-
-    return parse
+from .options import finite_float, numbers, pair, print_json
 
 
 def add_video_options(p: argparse.ArgumentParser, default_method: str) -> None:
@@ -31,7 +21,7 @@ def add_video_options(p: argparse.ArgumentParser, default_method: str) -> None:
     g = p.add_argument_group("ball detection")
     g.add_argument("--method", choices=("background", "color"), default=default_method,
                    help=f"difference from the static background, or HSV colour (default {default_method})")
-    g.add_argument("--hue", type=_numbers(2, "LOW,HIGH"), metavar="LOW,HIGH",
+    g.add_argument("--hue", type=pair, metavar="LOW,HIGH",
                    help="ball hue range, OpenCV 0-180 (default for color: 20,50, optic yellow)")
     g.add_argument("--min-saturation", type=finite_float, default=70.0, help="least ball saturation 0-255 (default 70)")
     g.add_argument("--min-value", type=finite_float, default=60.0, help="least ball brightness 0-255 (default 60)")
@@ -76,15 +66,15 @@ def register(sub: Any) -> None:
     p.add_argument("video", metavar="VIDEO", help="video file (anything OpenCV/FFmpeg decodes)")
     p.add_argument("-o", "--output", metavar="FILE.csv", help="CSV to write (default: VIDEO with .csv)")
     g = p.add_argument_group("calibration (one of --scale or --homography)")
-    g.add_argument("--scale", type=_numbers(5, "U1,V1,U2,V2,DISTANCE"), metavar="U1,V1,U2,V2,M",
+    g.add_argument("--scale", type=numbers(5, "U1,V1,U2,V2,DISTANCE"), metavar="U1,V1,U2,V2,M",
                    help="two pixel points a known distance (m) apart in the flight plane")
-    g.add_argument("--origin", type=_numbers(2, "U,V"), metavar="U,V", help="pixel of the world origin (default: the first scale point)")
-    g.add_argument("--origin-world", type=_numbers(2, "X,Z"), metavar="X,Z", default=[0.0, 0.0],
+    g.add_argument("--origin", type=numbers(2, "U,V"), metavar="U,V", help="pixel of the world origin (default: the first scale point)")
+    g.add_argument("--origin-world", type=numbers(2, "X,Z"), metavar="X,Z", default=[0.0, 0.0],
                    help="world position (m) of the origin pixel (default 0,0)")
-    g.add_argument("--vertical", type=_numbers(4, "U1,V1,U2,V2"), metavar="U1,V1,U2,V2",
+    g.add_argument("--vertical", type=numbers(4, "U1,V1,U2,V2"), metavar="U1,V1,U2,V2",
                    help="two pixel points on a plumb line, the second higher (default: image up)")
     g.add_argument("--leftward", action="store_true", help="the ball flies to the left in the image")
-    g.add_argument("--homography", type=_numbers(4, "U,V,X,Z"), action="append", metavar="U,V,X,Z",
+    g.add_argument("--homography", type=numbers(4, "U,V,X,Z"), action="append", metavar="U,V,X,Z",
                    help="a pixel point and its world position (m) in the flight plane; give it at least 4 times")
     add_video_options(p, "background")
     p.add_argument("--reject-sigma", type=finite_float, default=6.0,
