@@ -10,7 +10,6 @@ a boundary here.
 
 from __future__ import annotations
 
-import inspect
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -23,22 +22,14 @@ from .simulation import BatchResult, simulate_batch
 #: Outcome codes of a launch, in the order of :data:`OUTCOMES`.
 IN, NET, LONG, FAILED = 0, 1, 2, 3
 OUTCOMES = ("in", "net", "long", "failed")
+#: How figures (maps, dispersion plots) show each outcome.
+OUTCOME_COLOURS = ("#3a9d5d", "#d95f4a", "#5b7fc7", "#9e9e9e")
+OUTCOME_LABELS = ("in", "into the net", "long", "did not land")
 
 DEFAULT_MAP_SPINS: tuple[float, ...] = (0.0, 1400.0, 3200.0)
 DEFAULT_SPEED_RANGE: tuple[float, float] = (5.0, 45.0)
 DEFAULT_ANGLE_RANGE: tuple[float, float] = (-5.0, 45.0)
 DEFAULT_GRID: tuple[int, int] = (200, 200)
-
-
-def run_batch(preset: str | None, progress: Any = None, **params: Any) -> BatchResult:
-    """The one place where maps and Monte Carlo runs call the core's batch engine.
-
-    ``progress`` is handed to :func:`spinflight.simulate_batch` when it takes that keyword (a tqdm
-    progress bar for long runs); ``None`` leaves the choice to ``simulate_batch``.
-    """
-    if progress is not None and "progress" in inspect.signature(simulate_batch).parameters:
-        return simulate_batch(preset, progress=progress, **params)
-    return simulate_batch(preset, **params)
 
 
 def classify(batch: BatchResult) -> np.ndarray:
@@ -192,7 +183,7 @@ def admissible_map(
     s_col = np.repeat(spin_values, m * n)
     a_col = np.tile(np.repeat(angles, n), k)
     v_col = np.tile(speeds, k * m)
-    batch = run_batch(preset, progress, threads=threads, **params, speed=v_col, angle=a_col, spin=s_col)
+    batch = simulate_batch(preset, threads=threads, progress=progress, **params, speed=v_col, angle=a_col, spin=s_col)
     shape = (k, m, n)
     fixed = {key: val for key, val in batch.parameters.items() if key not in ("speed", "angle", "spin")}
     return AdmissibleMap(
@@ -224,8 +215,7 @@ def plot_map(result: AdmissibleMap, path: str, marks: Sequence[tuple[float, floa
     rows = int(math.ceil(k / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 4.0 * rows + 0.5), layout="constrained",
                              squeeze=False, sharex=True, sharey=True)
-    colours = ["#3a9d5d", "#d95f4a", "#5b7fc7", "#9e9e9e"]
-    cmap = ListedColormap(colours)
+    cmap = ListedColormap(OUTCOME_COLOURS)
     extent = (*result.speed_range, *result.angle_range)
     for i, ax in enumerate(axes.flat):
         if i >= k:
@@ -244,7 +234,7 @@ def plot_map(result: AdmissibleMap, path: str, marks: Sequence[tuple[float, floa
         ax.set_title(f"{result.spins[i]:g} rpm: admissible area {result.area[i]:.1f} m/s·deg", fontsize=10)
         ax.set_xlabel("launch speed (m/s)")
         ax.set_ylabel("launch angle (deg)")
-    handles = [Patch(color=c, label=lab) for c, lab in zip(colours, ("in", "into the net", "long", "did not land"))]
+    handles = [Patch(color=c, label=lab) for c, lab in zip(OUTCOME_COLOURS, OUTCOME_LABELS)]
     handles.append(Patch(facecolor="white", edgecolor="0.6", label="faded: flight leaves the coefficient fit range"))
     fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8)
     fig.suptitle(f"Admissible launches (preset {result.preset or 'defaults'}, "

@@ -15,8 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from .admissible import FAILED, IN, LONG, NET, classify, run_batch
+from .admissible import FAILED, IN, LONG, NET, OUTCOME_COLOURS, OUTCOME_LABELS, classify
 from .parameters import make_scenario, scenario_parameters
+from .simulation import simulate_batch
 
 #: Launch quantities that get an error, in the order they are drawn from the generator.
 ERROR_NAMES = ("speed", "angle", "height", "spin", "azimuth")
@@ -188,7 +189,7 @@ def dispersion(
     z = rng.standard_normal((len(ERROR_NAMES), samples))
     drawn = {name: nominal[name] + sig[name] * z[i] for i, name in enumerate(ERROR_NAMES)}
     fixed = {k: v for k, v in params.items() if k not in ERROR_NAMES}
-    batch = run_batch(preset, progress, threads=threads, **fixed, **drawn)
+    batch = simulate_batch(preset, threads=threads, progress=progress, **fixed, **drawn)
     outcome = classify(batch)
     landed = batch.landed
     spread = landing_spread(batch.landing.x[landed], batch.landing.y[landed], level)
@@ -209,10 +210,6 @@ def dispersion(
     )
 
 
-_COLOURS = {IN: "#3a9d5d", NET: "#d95f4a", LONG: "#5b7fc7", FAILED: "#9e9e9e"}
-_LABELS = {IN: "in", NET: "into the net", LONG: "long", FAILED: "did not land"}
-
-
 def plot_dispersion(result: Dispersion, path: str, trajectories: int = 40, max_points: int = 20_000) -> None:
     """Save the landing scatter over the court (top view, with the confidence ellipse) and a side
     view of the nominal flight and ``trajectories`` sampled flights to ``path``."""
@@ -229,7 +226,7 @@ def plot_dispersion(result: Dispersion, path: str, trajectories: int = 40, max_p
         rows = shown[result.outcome[shown] == code]
         if rows.size:
             top.scatter(result.landing_x[rows], result.landing_y[rows], s=3, alpha=0.5, lw=0,
-                        color=_COLOURS[code], label=f"{_LABELS[code]} {result.probability(code) * 100:.1f} %")
+                        color=OUTCOME_COLOURS[code], label=f"{OUTCOME_LABELS[code]} {result.probability(code) * 100:.1f} %")
     s = result.spread
     if s.count >= 2 and np.isfinite(s.semi_axes).all():
         top.add_patch(Ellipse(tuple(s.mean), 2 * s.semi_axes[0], 2 * max(s.semi_axes[1], 1e-3),
@@ -252,16 +249,15 @@ def plot_dispersion(result: Dispersion, path: str, trajectories: int = 40, max_p
     top.grid(alpha=0.3)
 
     draw_court(side, p)
-    common = {k: v for k, v in p.items()}
     n_traj = min(trajectories, result.n)
     for i in range(n_traj):
         launch = {name: float(result.samples[name][i]) for name in result.samples}
         try:
-            r = simulate(result.preset, output_step=0.01, **{**common, **launch})
+            r = simulate(result.preset, output_step=0.01, **{**p, **launch})
         except (NoLandingError, ValueError):
             continue
-        side.plot(r.x, r.z, color=_COLOURS[int(result.outcome[i])], lw=0.7, alpha=0.6)
-    r = simulate(result.preset, output_step=0.005, **{**common, **result.nominal})
+        side.plot(r.x, r.z, color=OUTCOME_COLOURS[int(result.outcome[i])], lw=0.7, alpha=0.6)
+    r = simulate(result.preset, output_step=0.005, **{**p, **result.nominal})
     side.plot(r.x, r.z, "k-", lw=1.8, label="nominal launch")
     side.set_ylim(bottom=-0.1)
     side.set_title(f"side view: nominal flight and {n_traj} sampled flights (colour = outcome)", fontsize=10)

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from .parameters import NO_SPIN, make_scenario
+from .parameters import NO_SPIN, make_scenario, scenario_parameters
 from .simulation import FlightResult, NoLandingError, Validity, simulate, simulate_batch
 
 #: Spin rates of the paper's Table 2 (rpm).
@@ -75,8 +75,9 @@ class Boundary:
 # What is zero on a boundary
 
 
-def _net_miss_batch(net_clearance: np.ndarray, landing_x: np.ndarray, net_x: float, net_height: float) -> np.ndarray:
-    """Net clearance (m); a ball that lands before the net gets a negative stand-in.
+def _net_miss(net_clearance: Any, landing_x: Any, net_x: float, net_height: float) -> Any:
+    """Net clearance (m, scalars or arrays); a ball that lands before the net (clearance NaN)
+    gets a negative stand-in.
 
     The stand-in (landing short of the net by s metres scores ``-(net_height + s)``) only has to be
     negative: the net boundary is the change of sign from 'into the net' to 'over it'.
@@ -88,9 +89,8 @@ def _net_miss_batch(net_clearance: np.ndarray, landing_x: np.ndarray, net_x: flo
 def _miss(kind: str, r: FlightResult) -> float:
     p = r.parameters
     if kind == "net":
-        if r.net is None:
-            return -(p["net_height"] + (p["net_x"] - r.landing.x))
-        return r.net.clearance
+        clearance = math.nan if r.net is None else r.net.clearance
+        return float(_net_miss(clearance, r.landing.x, p["net_x"], p["net_height"]))
     return r.landing.x - p["baseline_x"]
 
 
@@ -145,7 +145,7 @@ def _scan(
         why = batch.errors.get(first, batch.status_name(first).replace("_", " "))
         raise BoundaryNotFound(f"no flight {_where(variable, lo, hi, params)} lands: {why}")
     misses = {
-        "net": _net_miss_batch(batch.net.clearance, batch.landing.x, p["net_x"], p["net_height"]),
+        "net": _net_miss(batch.net.clearance, batch.landing.x, p["net_x"], p["net_height"]),
         "baseline": batch.landing.x - p["baseline_x"],
     }
     for m in misses.values():
@@ -464,8 +464,6 @@ def window_table(
             )
         )
     resolved = make_scenario(preset, **{**BOUNDARY_SOLVER, **params})
-    from .parameters import scenario_parameters
-
     return ToleranceTable(
         preset=preset,
         angle=float(angle),

@@ -154,26 +154,26 @@ def test_cli_compare_reports_bad_file_without_traceback(tmp_path, capsys):
     assert f"{path}:3: column 'x': 'zz' is not a number" in err and "Traceback" not in err
 
 
-def test_batch_sample_times_and_per_flight_fallback_agree(monkeypatch):
-    from spinflight.tracking import model
-
-    if not model._has_sample_times():
-        pytest.skip("the core has no simulate_batch(sample_times=...)")
-    # Before launch, inside the flight, after ground contact (both paths extrapolate the ends).
-    tau = np.concatenate([[-0.004, -0.001], np.linspace(0.0, 0.9, 217), [0.72, 1.055, 1.15, 1.2]])
-    params = {"speed": np.array([26.0, 21.0]), "angle": np.array([8.0, 14.0]), "spin": np.array([3000.0, 800.0])}
-    monkeypatch.setattr(model, "USE_SAMPLE_TIMES", True)
-    batch = model.model_states(tau, **params)
-    monkeypatch.setattr(model, "USE_SAMPLE_TIMES", False)
-    single = model.model_states(tau, **params)
-    np.testing.assert_array_equal(batch.extrapolated, single.extrapolated)
-    assert batch.extrapolated[:, :2].all() and batch.extrapolated[:, -2:].all()
-    inside = ~batch.extrapolated
-    assert np.max(np.abs(batch.states[..., :2] - single.states[..., :2])[inside]) < 1e-8
-    # Extrapolated ends use different knots on the two paths: close near the ends, not equal.
-    near = (tau[None, :] > -0.01) & (tau[None, :] < batch.landing_t[:, None] + 0.02)
-    assert np.max(np.abs(batch.states[..., :2] - single.states[..., :2])[near]) < 1e-5
-    assert np.all(np.isfinite(batch.states)) and np.all(np.isfinite(single.states))
+def test_extrapolated_ends_follow_the_flight_to_second_order(reference_flight):
+    # Before launch and after ground contact the model is continued by a cubic through the edge
+    # states; a short way out it must agree with the flight's own Taylor series there.
+    v, a, s = 24.0, 10.0, 2500.0
+    ref = reference_flight(spinflight.simulate(speed=v, angle=a, spin=s).parameters)
+    t_land = ref.landing[0]
+    d, h = 0.002, 1e-5
+    tau = np.array([-d, 0.5, t_land + d])
+    states = model_states(tau, speed=v, angle=a, spin=s)
+    assert states.extrapolated[0].tolist() == [True, False, True]
+    sol = ref.solution.sol
+    for i, edge, sign in ((0, 0.0, -1.0), (2, t_land, 1.0)):
+        y = sol(edge)
+        inner = sol(edge - sign * h)
+        acc = sign * (y[[3, 5]] - inner[[3, 5]]) / h  # acceleration just inside the flight
+        step = sign * d
+        position = y[[0, 2]] + y[[3, 5]] * step + 0.5 * acc * step**2
+        velocity = y[[3, 5]] + acc * step
+        np.testing.assert_allclose(states.states[0, i, :2], position, rtol=0, atol=1e-6)
+        np.testing.assert_allclose(states.states[0, i, 2:], velocity, rtol=0, atol=1e-3)
 
 
 def test_wind_vector_is_shared_by_every_row():

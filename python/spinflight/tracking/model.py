@@ -1,40 +1,25 @@
 """The model at given times: positions and velocities of many flights, through the C++ core.
 
 Everything in :mod:`spinflight.tracking` that needs the model at the measured times calls
-:func:`model_states`. It uses ``simulate_batch(..., sample_times=...)`` when the core offers it
-(one call, all rows, the integrator's own interpolant) and otherwise one ``simulate`` per row on
-a fine uniform grid from the integrator's dense output, read between samples by cubic Hermite
-interpolation on positions and velocities (error ~ h^4/384 |x''''|, below 1e-9 m at h = 5 ms).
+:func:`model_states`: one ``simulate_batch(..., sample_times=...)`` call for all rows, read from
+the integrator's own interpolant.
 
-Times before launch or after ground contact are extrapolated by the same cubic through the
+Times before launch or after ground contact are extrapolated by the cubic Hermite through the
 first (last) two states, so residuals stay smooth while a fit explores; ``extrapolated`` marks
 them.
 """
 
 from __future__ import annotations
 
-import inspect
-from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ..parameters import VECTORS
-from ..simulation import simulate, simulate_batch
+from ..simulation import NoLandingError, simulate_batch
 
-#: Sampling step (s) of the fallback path; the Hermite error at 5 ms is below 1e-9 m.
-GRID_STEP = 0.005
-
-
-def _has_sample_times() -> bool:
-    try:
-        return "sample_times" in inspect.signature(simulate_batch).parameters
-    except (TypeError, ValueError):  # pragma: no cover
-        return False
-
-
-USE_SAMPLE_TIMES = _has_sample_times()
+#: Time (s) of the second state sampled after launch, for extrapolating to times before it.
+LEAD_STEP = 0.005
 
 
 @dataclass(frozen=True)
@@ -79,25 +64,6 @@ def _read_grid(t: np.ndarray, pos: np.ndarray, vel: np.ndarray, times: np.ndarra
     return np.concatenate([p, dp], axis=1)
 
 
-def _rows(params: Mapping[str, Any]) -> int:
-    n = None
-    for name, value in params.items():
-        if isinstance(value, str) or np.ndim(value) == 0 or name in VECTORS:
-            continue
-        k = int(np.shape(value)[0])
-        if n is not None and k != n:
-            raise ValueError(f"parameter arrays differ in length: {name} has {k} rows, others {n}")
-        n = k
-    return 1 if n is None else n
-
-
-def _row(params: Mapping[str, Any], r: int) -> dict[str, Any]:
-    return {
-        k: (v if isinstance(v, str) or np.ndim(v) == 0 or k in VECTORS else np.asarray(v)[r].item())
-        for k, v in params.items()
-    }
-
-
 def model_states(times: np.ndarray, preset: str | None = "paper", **params: Any) -> ModelStates:
     """The model's (x, z, vx, vz) at ``times`` (s after launch) for each row of ``params``.
 
@@ -111,37 +77,16 @@ def model_states(times: np.ndarray, preset: str | None = "paper", **params: Any)
     times = np.asarray(times, dtype=float)
     if times.ndim != 1:
         raise ValueError(f"times must be a 1-D array, got shape {times.shape}")
-    n = _rows(params)
-    if USE_SAMPLE_TIMES:
-        return _states_batch(times, preset, n, params)
-    out = np.empty((n, times.size, 4))
-    landing = np.empty(n)
-    for r in range(n):
-        res = simulate(preset, output_step=GRID_STEP, **_row(params, r))
-        t = res.t
-        pos = res.position[:, [0, 2]]
-        vel = res.velocity[:, [0, 2]]
-        if len(t) < 2:  # pragma: no cover - a flight of zero duration
-            raise ValueError("the model flight has a single sample: it starts on the ground")
-        out[r] = _read_grid(t, pos, vel, times)
-        landing[r] = res.landing.t
-    extrapolated = (times[None, :] < 0.0) | (times[None, :] > landing[:, None])
-    return ModelStates(times, out, landing, extrapolated)
-
-
-def _states_batch(times: np.ndarray, preset: str | None, n: int, params: Mapping[str, Any]) -> ModelStates:
-    """One ``simulate_batch(sample_times=...)`` call; extrapolation from the edge states."""
-    from ..simulation import NoLandingError
-
-    lead = np.array([0.0, GRID_STEP])
+    lead = np.array([0.0, LEAD_STEP])
     inside = np.unique(np.concatenate([lead, times[times >= 0.0]]))
-    batch = simulate_batch(preset, sample_times=inside, progress=False, **params)  # type: ignore[call-arg]
+    batch = simulate_batch(preset, sample_times=inside, progress=False, **params)
     if batch.errors:
         row, msg = next(iter(batch.errors.items()))
         raise ValueError(f"row {row}: {msg}")
     if not np.all(batch.landed):
         row = int(np.flatnonzero(~batch.landed)[0])
         raise NoLandingError(f"row {row}: the flight did not land ({batch.status_name(row)})")
+    n = len(batch)
     samples = np.asarray(batch.samples)[..., [0, 2, 3, 5]]  # x, z, vx, vz
     landing_t = np.asarray(batch.landing.t, dtype=float)
     base = batch.parameters
@@ -158,9 +103,7 @@ def _states_batch(times: np.ndarray, preset: str | None, n: int, params: Mapping
         if t_r[-1] <= t_r[-2]:  # a sample exactly at the landing time
             t_r, s_r = t_r[:-1], s_r[:-1]
         ok = (times >= 0.0) & (times <= landing_t[r])
-        row = np.empty((times.size, 4))
-        row[ok] = samples[r, pos_in[ok]]
-        row[~ok] = _read_grid(t_r, s_r[:, :2], s_r[:, 2:], times[~ok])
-        out[r] = row
+        out[r, ok] = samples[r, pos_in[ok]]
+        out[r, ~ok] = _read_grid(t_r, s_r[:, :2], s_r[:, 2:], times[~ok])
     extrapolated = (times[None, :] < 0.0) | (times[None, :] > landing_t[:, None])
     return ModelStates(times, out, landing_t, extrapolated)
