@@ -117,28 +117,85 @@ class Validity:
         }
 
 
-@dataclass(frozen=True)
 class FlightResult:
     """One flight: samples, located events, coefficients along the way and a validity report.
 
-    The last sample is the located ground contact.
+    The last sample is the located ground contact. Attributes are read-only and built on first
+    access from the core's result, so a call costs little more than the integration.
     """
 
-    t: np.ndarray  # (n,) s
-    position: np.ndarray  # (n, 3) m
-    velocity: np.ndarray  # (n, 3) m/s
-    drag_coefficient: np.ndarray  # (n,)
-    lift_coefficient: np.ndarray  # (n,)
-    landing: Event
-    apex: Event | None
-    net: NetCrossing | None
-    validity: Validity
-    steps: int
-    rhs_evaluations: int
-    method: str
-    step: float
-    scenario: _core.Scenario = field(repr=False)
-    preset: str | None = None
+    __slots__ = ("_raw", "scenario", "preset", "__dict__")
+
+    def __init__(self, raw: dict[str, Any], scenario: _core.Scenario, preset: str | None) -> None:
+        if raw["status"] != "landed":
+            raise NoLandingError(raw["message"])
+        self._raw = raw
+        self.scenario = scenario
+        self.preset = preset
+
+    def __repr__(self) -> str:
+        return (
+            f"FlightResult(landing={self.landing!r}, apex={self.apex!r}, net={self.net!r}, "
+            f"steps={self.steps}, method={self.method!r})"
+        )
+
+    @functools.cached_property
+    def t(self) -> np.ndarray:
+        """(n,) s"""
+        return self._raw["t"]
+
+    @functools.cached_property
+    def position(self) -> np.ndarray:
+        """(n, 3) m"""
+        return np.ascontiguousarray(self._raw["y"][:, :3])
+
+    @functools.cached_property
+    def velocity(self) -> np.ndarray:
+        """(n, 3) m/s"""
+        return np.ascontiguousarray(self._raw["y"][:, 3:])
+
+    @property
+    def drag_coefficient(self) -> np.ndarray:
+        """(n,) C_D at each sample."""
+        return self._raw["cd"]
+
+    @property
+    def lift_coefficient(self) -> np.ndarray:
+        """(n,) C_L at each sample."""
+        return self._raw["cl"]
+
+    @functools.cached_property
+    def landing(self) -> Event:
+        return Event(*self._raw["landing"])
+
+    @functools.cached_property
+    def apex(self) -> Event | None:
+        return Event.from_core(self._raw["apex"])
+
+    @functools.cached_property
+    def net(self) -> NetCrossing | None:
+        raw = self._raw["net"]
+        return None if raw is None else NetCrossing(*raw, clearance=float(self._raw["net_clearance"]))
+
+    @functools.cached_property
+    def validity(self) -> Validity:
+        return Validity(**self._raw["validity"])
+
+    @property
+    def steps(self) -> int:
+        return int(self._raw["steps"])
+
+    @property
+    def rhs_evaluations(self) -> int:
+        return int(self._raw["rhs_evaluations"])
+
+    @functools.cached_property
+    def method(self) -> str:
+        return self.scenario.get_choice("method")
+
+    @functools.cached_property
+    def step(self) -> float:
+        return self.scenario.get("step")
 
     @functools.cached_property
     def parameters(self) -> dict[str, Any]:
@@ -183,48 +240,6 @@ class FlightResult:
         }
 
 
-def _result(raw: dict[str, Any], scenario: _core.Scenario, preset: str | None) -> FlightResult:
-    if raw["status"] != "landed":
-        raise NoLandingError(raw["message"])
-    y = raw["y"]
-    net = None
-    if raw["net"] is not None:
-        e = Event.from_core(raw["net"])
-        assert e is not None
-        net = NetCrossing(**e.__dict__, clearance=float(raw["net_clearance"]))
-    landing = Event.from_core(raw["landing"])
-    assert landing is not None
-    v = raw["validity"]
-    return FlightResult(
-        t=raw["t"],
-        position=np.ascontiguousarray(y[:, :3]),
-        velocity=np.ascontiguousarray(y[:, 3:]),
-        drag_coefficient=raw["cd"],
-        lift_coefficient=raw["cl"],
-        landing=landing,
-        apex=Event.from_core(raw["apex"]),
-        net=net,
-        validity=Validity(
-            bounded=v["bounded"],
-            in_range=v["in_range"],
-            time_outside=v["time_outside"],
-            first_exit=v["first_exit"],
-            speed_min=v["speed_min"],
-            speed_max=v["speed_max"],
-            spin_rpm=v["spin_rpm"],
-            spin_in_range=v["spin_in_range"],
-            speed_range=v["speed_range"],
-            spin_range=v["spin_range"],
-        ),
-        steps=int(raw["steps"]),
-        rhs_evaluations=int(raw["rhs_evaluations"]),
-        method=scenario.get_choice("method"),
-        step=scenario.get("step"),
-        scenario=scenario,
-        preset=preset,
-    )
-
-
 def simulate(preset: str | None = "paper", *, output_step: float | None = None, **params: Any) -> FlightResult:
     """Simulate one flight from launch to ground contact.
 
@@ -242,7 +257,7 @@ def simulate(preset: str | None = "paper", *, output_step: float | None = None, 
     if output_step is not None and not (math.isfinite(output_step) and output_step > 0):
         raise ValueError(f"output_step = {output_step!r} s is not allowed: it must be > 0 and finite")
     raw = _core.simulate(scenario, 0.0 if output_step is None else float(output_step))
-    return _result(raw, scenario, preset)
+    return FlightResult(raw, scenario, preset)
 
 
 def no_spin_parameters(**params: Any) -> dict[str, Any]:
