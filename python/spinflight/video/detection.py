@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 from dataclasses import dataclass
 from typing import Any, Iterator
 
@@ -97,6 +98,44 @@ def iter_frames(path: str, start: int = 0, stop: int | None = None) -> Iterator[
             index += 1
     finally:
         cap.release()
+
+
+def probe_frames(path: str, start: int, stop: int | None) -> tuple[VideoInfo, int]:
+    """Check the frame range ``start``..``stop-1`` and open ``path`` for its size and rate.
+
+    Returns the container's information and the number of frames the range should hold (0 or
+    less when the container does not know its length)."""
+    if start < 0 or (stop is not None and stop <= start):
+        raise ValueError(f"frame range start = {start}, stop = {stop} is not allowed: need 0 <= start < stop")
+    cap, info = open_video(path)
+    cap.release()
+    count = info.frame_count if stop is None else min(stop, info.frame_count)
+    return info, count - start
+
+
+def frame_bar(total: int, desc: str, progress: bool | None) -> Any:
+    """A tqdm progress bar over ``total`` frames on stderr (``progress=None``: shown only for
+    long videos on a terminal)."""
+    from tqdm import tqdm
+
+    show = progress if progress is not None else (total > 300 and sys.stderr.isatty())
+    return tqdm(total=total if total > 0 else None, unit="frame", desc=desc, disable=not show, leave=False)
+
+
+def frame_times(
+    index: np.ndarray, stamps: np.ndarray, fps: float | None, container_fps: float
+) -> tuple[np.ndarray, float, str]:
+    """Times (s) of frames ``index``: from a given ``fps``, else the container's timestamps when
+    they increase, else its frame rate. Returns (times, frame rate, where the times came from)."""
+    if fps is not None:
+        if not (math.isfinite(fps) and fps > 0):
+            raise ValueError(f"fps = {fps!r} is not allowed: it must be > 0 and finite")
+        return index / fps, fps, "frame index / --fps"
+    if np.all(np.isfinite(stamps)) and len(stamps) > 2 and np.all(np.diff(stamps) > 0):
+        return stamps.copy(), 1.0 / float(np.median(np.diff(stamps))), "container timestamps"
+    if math.isfinite(container_fps) and container_fps > 0:
+        return index / container_fps, container_fps, "frame index / container frame rate"
+    raise ValueError("the video has no usable timestamps or frame rate: give --fps")
 
 
 def median_background(

@@ -21,7 +21,18 @@ from typing import Any
 
 import numpy as np
 
-from .detection import BallDetector, DetectorSettings, NoBallError, VideoError, iter_frames, median_background, open_video, require_cv2
+from .detection import (
+    BallDetector,
+    DetectorSettings,
+    NoBallError,
+    VideoError,
+    frame_bar,
+    frame_times,
+    iter_frames,
+    median_background,
+    probe_frames,
+    require_cv2,
+)
 
 #: Spin axis in camera coordinates (x right, y up, z towards the camera) for each ``axis`` name,
 #: with two unit vectors (b1, b2) so that (b1, b2, axis) is right-handed.
@@ -247,23 +258,16 @@ def measure_spin(
 
     ``max_rpm``: the fastest spin the ball could have; rates that alias within it are warned.
     """
-    from tqdm import tqdm
-
-    from .track import _frame_times
-
     if axis not in AXES:
         raise ValueError(f"axis = {axis!r} is not allowed: choose one of {', '.join(AXES)}")
     if not (math.isfinite(max_rpm) and max_rpm > 0):
         raise ValueError(f"max_rpm = {max_rpm!r} is not allowed: it must be > 0 and finite")
     ball = ball or DetectorSettings(method="color")
     marker = marker or MarkerSettings()
-    cap, info = open_video(path)
-    cap.release()
+    info, total = probe_frames(path, start, stop)
     background = median_background(path, start, stop) if ball.method == "background" else None
     detector = BallDetector(ball, background)
-    total = (min(stop, info.frame_count) if stop else info.frame_count) - start
-    show = progress if progress is not None else total > 300
-    bar = tqdm(total=total if total > 0 else None, unit="frame", desc="spin", disable=not show, leave=False)
+    bar = frame_bar(total, "spin", progress)
     index_all: list[int] = []
     stamps: list[float] = []
     found: list[tuple[int, float]] = []
@@ -295,7 +299,7 @@ def measure_spin(
         raise NoBallError(f"no ball found in {len(index_all)} frames of {path!r}: check --method, --hue, --min-radius/--max-radius")
     if len(found) < 3:
         raise NoBallError(f"the marker ({marker.kind}) is seen in only {len(found)} of {balls} frames with the ball in {path!r}")
-    times, rate, source = _frame_times(np.asarray(index_all, dtype=float), np.asarray(stamps, dtype=float), fps, info.fps)
+    times, rate, source = frame_times(np.asarray(index_all, dtype=float), np.asarray(stamps, dtype=float), fps, info.fps)
     time_of = dict(zip(index_all, times))
     fr = np.array([f for f, _ in found])
     t = np.array([time_of[f] for f in fr])

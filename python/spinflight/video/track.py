@@ -24,9 +24,11 @@ from .detection import (
     DetectorSettings,
     NoBallError,
     VideoError,
+    frame_bar,
+    frame_times,
     iter_frames,
     median_background,
-    open_video,
+    probe_frames,
 )
 
 
@@ -150,21 +152,6 @@ def reject_outliers(
     return keep, sigma
 
 
-def _frame_times(index: np.ndarray, stamps: np.ndarray, fps: float | None, container_fps: float) -> tuple[np.ndarray, float, str]:
-    if fps is not None:
-        if not (math.isfinite(fps) and fps > 0):
-            raise ValueError(f"fps = {fps!r} is not allowed: it must be > 0 and finite")
-        return index / fps, fps, "frame index / --fps"
-    good = np.isfinite(stamps)
-    if good.all() and len(stamps) > 2 and np.all(np.diff(stamps) > 0):
-        step = float(np.median(np.diff(stamps)))
-        rate = 1.0 / step
-        return stamps.copy(), rate, "container timestamps"
-    if math.isfinite(container_fps) and container_fps > 0:
-        return index / container_fps, container_fps, "frame index / container frame rate"
-    raise ValueError("the video has no usable timestamps or frame rate: give --fps")
-
-
 def track_video(
     path: str,
     calibration: Calibration,
@@ -183,11 +170,7 @@ def track_video(
     Raises VideoError for unreadable videos and NoBallError when no frame shows the ball.
     """
     settings = settings or DetectorSettings()
-    if start < 0 or (stop is not None and stop <= start):
-        raise ValueError(f"frame range start = {start}, stop = {stop} is not allowed: need 0 <= start < stop")
-    cap, info = open_video(path)
-    cap.release()
-    total = (min(stop, info.frame_count) if stop else info.frame_count) - start
+    info, total = probe_frames(path, start, stop)
     # Short videos are decoded once and kept in memory; long ones are read twice.
     cached: list[tuple[int, float, np.ndarray]] | None = None
     if 0 < total and total * info.width * info.height * 3 < 512 * 2**20:
@@ -196,11 +179,7 @@ def track_video(
     if settings.method == "background":
         background = median_background(path, start, stop, frames=cached)
     detector = BallDetector(settings, background)
-    show = progress if progress is not None else (total > 300)
-    from tqdm import tqdm
-
-    bar = tqdm(total=total if total > 0 else None, unit="frame", desc="tracking", disable=not show, leave=False)
-    frames: list[int] = []
+    bar = frame_bar(total, "tracking", progress)
     stamps_all: list[float] = []
     index_all: list[int] = []
     found: list[tuple[int, Detection]] = []
@@ -225,17 +204,16 @@ def track_video(
             bar.update(1)
     finally:
         bar.close()
-    frames = index_all
-    if not frames:
+    if not index_all:
         raise VideoError(f"video {path!r} has no frames in the range {start}..{stop}")
     if not found:
         raise NoBallError(
-            f"no ball found in {len(frames)} frames of {path!r} (method {settings.method}"
+            f"no ball found in {len(index_all)} frames of {path!r} (method {settings.method}"
             + (f", hue {settings.hue[0]:g}-{settings.hue[1]:g}" if settings.hue else "")
             + f", radius {settings.min_radius:g}-{settings.max_radius:g} px): check --method, --hue, --min-radius/--max-radius"
         )
     index_arr = np.asarray(index_all, dtype=float)
-    times, rate, source = _frame_times(index_arr, np.asarray(stamps_all, dtype=float), fps, info.fps)
+    times, rate, source = frame_times(index_arr, np.asarray(stamps_all, dtype=float), fps, info.fps)
     time_of = dict(zip(index_all, times))
     fi = np.array([f for f, _ in found], dtype=int)
     t = np.array([time_of[f] for f in fi])
@@ -257,8 +235,8 @@ def track_video(
         radius=rad[keep],
         rejected_frame=fi[~keep],
         rejected_pixel=px[~keep],
-        frames=len(frames),
-        missing=len(frames) - len(found),
+        frames=len(index_all),
+        missing=len(index_all) - len(found),
         fps=rate,
         time_source=source,
         calibration=calibration,
