@@ -75,9 +75,13 @@ def run(args: argparse.Namespace) -> int:
         reference = simulate_no_spin(args.preset, output_step=dense, **params)
         p = result.parameters
         plot_trajectories(
-            [(f"spin {p['spin']:.0f} rpm", spun), ("no spin (C_D 0.508, C_L 0)", reference)],
+            [
+                (f"spin {p['spin']:.0f} rpm: lands at {spun.landing.x:.2f} m", spun),
+                (f"no spin (C_D 0.508, C_L 0): lands at {reference.landing.x:.2f} m", reference),
+            ],
             args.plot,
-            title=f"{p['speed']:g} m/s at {p['angle']:g} deg from {p['height']:g} m",
+            title=f"{args.preset or 'custom'}: {p['speed']:g} m/s at {p['angle']:g} deg "
+            f"from {p['height']:g} m ({p['aero']} coefficients, {p['method']})",
         )
     if args.json:
         print_json(result.to_dict())
