@@ -225,8 +225,10 @@ def plot_dispersion(result: Dispersion, path: str, trajectories: int = 40, max_p
     for code in (IN, NET, LONG):
         rows = shown[result.outcome[shown] == code]
         if rows.size:
-            top.scatter(result.landing_x[rows], result.landing_y[rows], s=3, alpha=0.5, lw=0,
-                        color=OUTCOME_COLOURS[code], label=f"{OUTCOME_LABELS[code]} {result.probability(code) * 100:.1f} %")
+            # The model flies through the net: a net ball is shown where it would have landed.
+            where = " (landing if the net were not there)" if code == NET else ""
+            top.scatter(result.landing_x[rows], result.landing_y[rows], s=3, alpha=0.5, lw=0, color=OUTCOME_COLOURS[code],
+                        label=f"{OUTCOME_LABELS[code]} {result.probability(code) * 100:.1f} %{where}")
     s = result.spread
     if s.count >= 2 and np.isfinite(s.semi_axes).all():
         top.add_patch(Ellipse(tuple(s.mean), 2 * s.semi_axes[0], 2 * max(s.semi_axes[1], 1e-3),

@@ -80,7 +80,7 @@ def summary(c: Comparison) -> str:
         f"flight   {describe_flight(c.flight)}",
         f"initial  t0 = {i.t0:.4f} s, speed {i.speed:.3f} ± {s.get('speed', float('nan')):.3f} m/s, "
         f"angle {i.angle:.3f} ± {s.get('angle', float('nan')):.3f} deg, height {i.height:.3f} m ({how})",
-        f"model    spin {p.get('spin', float('nan')):.0f} rpm" if "spin" in p else "model    preset spin",
+        f"model    spin {c.model_parameters()['spin']:.0f} rpm" + ("" if "spin" in p else f" (preset {c.preset})"),
         f"max |dx| {d.max_dx:.4f} m = {d.max_dx_pct:.2f} % of the measured range {d.range:.3f} m",
         f"max |dz| {d.max_dz:.4f} m = {d.max_dz_pct:.2f} % of the measured apex {d.apex:.3f} m",
         f"rms      {d.rms:.4f} m over {d.n_points} points",

@@ -58,10 +58,11 @@ def register(sub: Any) -> None:
 
 
 def _fmt(v: float, e: float) -> str:
+    """The value to the last digit of its two-digit standard error: 24.9508 ± 0.0042."""
     if not math.isfinite(e) or e == 0:
         return f"{v:.6g}"
-    digits = max(0, 2 - int(math.floor(math.log10(abs(e)))))
-    return f"{v:.{digits}f} ± {e:.2g}"
+    digits = max(0, 1 - int(math.floor(math.log10(abs(e)))))
+    return f"{v:.{digits}f} ± {float(f'{e:.2g}'):.{digits}f}"
 
 
 def summary(result: FitResult) -> str:

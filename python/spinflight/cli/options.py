@@ -160,7 +160,10 @@ def report(
     """Finish a command of :func:`add_output_options`: draw ``--plot`` with ``draw(path)``, then
     print either ``--json``'s object ``data()`` or the text report ``text()``."""
     if args.plot and draw is not None:
-        draw(args.plot)
+        try:
+            draw(args.plot)
+        except OSError as exc:
+            raise OSError(f"--plot {args.plot}: cannot write the figure: {exc.strerror or exc}") from None
     if args.json:
         print_json(data())
     else:

@@ -67,7 +67,8 @@ def _outside(row: ToleranceRow) -> str:
             continue
         lo, hi = v.speed_range
         if v.speed_min < lo or v.speed_max > hi:
-            parts.append(f"{name} air speed {v.speed_min:.2f}..{v.speed_max:.2f} m/s")
+            # Three decimals: a boundary flight just over 28 m/s must not print as 28.00.
+            parts.append(f"{name} air speed {v.speed_min:.3f}..{v.speed_max:.3f} m/s")
     return "; ".join(parts)
 
 

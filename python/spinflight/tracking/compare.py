@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from ..parameters import make_scenario, scenario_parameters
 from .initial_state import InitialState, initial_state
 from .model import model_states
 from .readers import TrackedFlight
@@ -91,6 +92,10 @@ class Comparison:
         if name in Deviations.__dataclass_fields__:
             return getattr(self.deviations, name)
         raise AttributeError(name)
+
+    def model_parameters(self) -> dict[str, Any]:
+        """Every parameter of the model run: the preset's values under the given ones."""
+        return scenario_parameters(make_scenario(self.preset, **self.parameters))
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON shape of ``spinflight compare --json``."""

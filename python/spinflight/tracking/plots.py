@@ -29,13 +29,9 @@ def plot_comparisons(comparisons: Sequence[Comparison], path: str, title: str | 
         top.plot(c.model_x, c.model_z, ".", color="tab:blue", ms=3, label="model at the measured times")
         top.plot(c.x, c.z, ".", color="black", ms=3, label=f"measured ({c.deviations.n_points} points)")
         d = c.deviations
-        p = c.parameters
-        spin = p.get("spin")
-        top.set_title(
-            f"{c.flight.name}: {c.initial.speed:.2f} m/s at {c.initial.angle:.2f} deg"
-            + (f", spin {spin:.0f} rpm" if spin is not None else ""),
-            fontsize=9,
-        )
+        spin = c.model_parameters()["spin"]
+        top.set_title(f"{c.flight.name}: {c.initial.speed:.2f} m/s at {c.initial.angle:.2f} deg, spin {spin:.0f} rpm",
+                      fontsize=9)
         top.text(
             0.36, 0.05,
             f"max |dx| {100 * d.max_dx:.1f} cm ({d.max_dx_pct:.2f} % of range)\n"

@@ -524,8 +524,12 @@ def read_flight(
     naming the file, line and problem, and ``OSError`` when the file cannot be opened.
     """
     source = os.fspath(path)
-    with open(source, "rb") as fh:
-        raw = fh.read()
+    try:
+        with open(source, "rb") as fh:
+            raw = fh.read()
+    except OSError as exc:
+        # Same exception class, a message without Python's "[Errno N]".
+        raise type(exc)(f"cannot read the tracked flight {source!r}: {exc.strerror or exc}") from None
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError:
