@@ -228,6 +228,18 @@ class _Table:
     unit_line: int | None = None
 
 
+def _choose_data_set(source: str, line: int, named: Sequence[str], data_set: str | None) -> str | None:
+    """The data set asked for (any case), else the one Logger Pro calls "Latest" (its most
+    recent run); None when none was asked for and there is no "Latest"."""
+    if data_set is not None:
+        match = next((g for g in named if g.lower() == data_set.lower()), None)
+        if match is None:
+            have = ", ".join(repr(g) for g in named) or "none (the file has one unnamed data set)"
+            raise TrackingFileError(source, line, f"no data set {data_set!r}; data sets: {have}")
+        return match
+    return next((g for g in named if g.lower() == "latest"), None)
+
+
 def _select(
     source: str, table: _Table, vertical: str | None, data_set: str | None
 ) -> tuple[str | None, list[str | None], dict[str, _Column]]:
@@ -237,18 +249,11 @@ def _select(
         if col.group not in groups:
             groups.append(col.group)
     named = [g for g in groups if g is not None]
-    if data_set is not None:
-        matches = [g for g in named if g.lower() == data_set.lower()]
-        if not matches:
-            have = ", ".join(repr(g) for g in named) or "none (the file has one unnamed data set)"
-            raise TrackingFileError(source, table.header_line, f"no data set {data_set!r}; data sets: {have}")
-        group: str | None = matches[0]
-    elif len(groups) == 1:
-        group = groups[0]
-    else:
-        # Logger Pro calls the most recent run "Latest"; otherwise take the first data set.
-        latest = [g for g in named if g.lower() == "latest"]
-        group = latest[0] if latest else next(g for g in groups if any(_role(c) == "t" for c in table.columns if c.group == g))
+    group: str | None = groups[0]
+    if data_set is not None or len(groups) > 1:
+        group = _choose_data_set(source, table.header_line, named, data_set)
+        if group is None:  # no "Latest": the first data set with a time column
+            group = next(g for g in groups if any(_role(c) == "t" for c in table.columns if c.group == g))
     cols = [c for c in table.columns if c.group == group]
     found: dict[str, _Column] = {}
     for c in cols:
@@ -433,13 +438,9 @@ def parse_flight(
             for c in tab.columns:
                 if c.group is not None and c.group not in sets:
                     sets.append(c.group)
-        if data_set is not None:
-            target = next((g for g in sets if g.lower() == data_set.lower()), None)
-            if target is None:
-                raise TrackingFileError(source, first_line, f"no data set {data_set!r}; data sets: {', '.join(repr(g) for g in sets)}")
-        else:
-            latest = [g for g in sets if g.lower() == "latest"]
-            target = latest[0] if latest else (sets[0] if sets else None)
+        target = _choose_data_set(source, first_line, sets, data_set)
+        if target is None and sets:
+            target = sets[0]
         table = next(tab for tab in tables if target is None or any(c.group == target for c in tab.columns))
         flight = _build(source, format or "logger-pro", table, vertical, target, notes)
         return TrackedFlight(**{**flight.__dict__, "data_sets": tuple(sets)})
