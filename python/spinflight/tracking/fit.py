@@ -379,8 +379,9 @@ def fit(
         tr_solver=TR_SOLVER if len(p0) > 2 else "exact",
     )
     p = res.x
-    r = problem.residuals(p)
-    jac = problem.jacobian(p, lo_a, hi_a)
+    # least_squares keeps the residuals and the Jacobian of the accepted point: no re-run.
+    r = np.asarray(res.fun)
+    jac = np.asarray(res.jac)
     m, n = jac.shape
     dof = m - n
     s2 = float(r @ r) / dof if dof > 0 else math.nan
