@@ -150,14 +150,15 @@ def _scan(
     }
     for m in misses.values():
         m[bad] = np.nan
-    context = {"net_reached": ~np.isnan(batch.net.clearance), "bad": bad}
+    context = {"net_reached": ~np.isnan(batch.net.clearance), "bad": bad, "baseline_x": float(p["baseline_x"])}
     return grid, misses, context
 
 
 def _explain_missing(
     kind: str, variable: str, lo: float, hi: float, grid: np.ndarray, miss: np.ndarray,
-    context: dict[str, Any], params: dict[str, Any], baseline_x: float,
+    context: dict[str, Any], params: dict[str, Any],
 ) -> str:
+    baseline_x = context["baseline_x"]
     where = _where(variable, lo, hi, params)
     ok = ~np.isnan(miss)
     if kind == "net":
@@ -246,14 +247,13 @@ def _search(
         raise ValueError(
             f"scan_step = {scan_step!r} {UNITS[variable]} is not allowed: it must be > 0 and finite"
         )
-    baseline_x = float(make_scenario(preset, **params).get("baseline_x"))
     grid, misses, context = _scan(variable, lo, hi, step, preset, params)
     found: dict[str, Boundary] = {}
     for kind in kinds:
         i = _bracket(misses[kind])
         if i is None:
             raise BoundaryNotFound(
-                _explain_missing(kind, variable, lo, hi, grid, misses[kind], context, params, baseline_x)
+                _explain_missing(kind, variable, lo, hi, grid, misses[kind], context, params)
             )
         found[kind] = _locate(kind, variable, float(grid[i]), float(grid[i + 1]), preset, params)
     return found
