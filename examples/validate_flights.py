@@ -29,7 +29,8 @@ def flights() -> list[tuple[str, str | None, dict]]:
     out = []
     for name, sets in files.items():
         for data_set, params in sets.items():
-            out.append((name, data_set if data_set in ("Latest", "Data Set 1") else None, params))
+            # Only a file with several data sets needs one named (the others key theirs by a label).
+            out.append((name, data_set if len(sets) > 1 else None, params))
     return out
 
 
