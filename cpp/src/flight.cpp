@@ -41,7 +41,7 @@ FlightStepper::FlightStepper(const Scenario& s, double t_start)
     st_.y_prev = st_.y = initial_state(s);
     st_.f = dynamics_(st_.y);
     st_.rhs_evaluations = 1;
-    st_.h_next = s.method == Method::adaptive ? initial_step() : s.step;
+    st_.h_next = s.method == Method::rk4 ? s.step : initial_step();
     const ValidityRange range = validity_range(s);
     Validity& v = st_.validity;
     v.bounded = range.bounded;
@@ -77,7 +77,9 @@ double FlightStepper::initial_step() {
     const State f1 = rhs(y0 + h0 * f0);
     const double d2 = norm(f1 - f0) / h0;
     const double dmax = std::max(d1, d2);
-    const double h1 = dmax <= 1e-15 ? std::max(1e-6, 1e-3 * h0) : std::pow(0.01 / dmax, 0.2);
+    const double order = scenario_.method == Method::adaptive ? 8.0 : 5.0;
+    const double h1 =
+        dmax <= 1e-15 ? std::max(1e-6, 1e-3 * h0) : std::pow(0.01 / dmax, 1.0 / order);
     return std::min({100.0 * h0, h1, scenario_.max_time});
 }
 
@@ -91,6 +93,20 @@ bool FlightStepper::try_step(double& t1, State& y1) {
         y1 = rk4_step([this](const State& y) { return rhs(y); }, st_.y, st_.h_last);
         return true;
     }
+    return scenario_.method == Method::adaptive ? try_dop853(t0, t1, y1) : try_dopri5(t0, t1, y1);
+}
+
+namespace {
+
+// Step-size factor from a scaled error: safety 0.9, bounded growth and shrink (Hairer et al.).
+double step_factor(double err, double order, double shrink, double grow) {
+    if (err == 0.0) return grow;
+    return std::clamp(0.9 * std::pow(err, -1.0 / order), shrink, grow);
+}
+
+}  // namespace
+
+bool FlightStepper::try_dop853(double t0, double& t1, State& y1) {
     constexpr double eps = std::numeric_limits<double>::epsilon();
     // Never step past the time limit, so a flight that does not land stops at max_time.
     double h = std::min(st_.h_next, st_.t_start + scenario_.max_time - t0);
@@ -100,11 +116,39 @@ bool FlightStepper::try_step(double& t1, State& y1) {
             st_.status = Status::step_size_too_small;
             return false;
         }
+        Dop853Step dp = dop853_step([this](const State& y) { return rhs(y); }, st_.y, st_.f, h,
+                                    scenario_.rtol, scenario_.atol);
+        if (dp.error <= 1.0) {
+            double factor = step_factor(dp.error, 8.0, 1.0 / 3.0, 6.0);
+            if (rejected) factor = std::min(factor, 1.0);
+            st_.h_next = h * factor;
+            st_.h_last = h;
+            t1 = t0 + h;
+            y1 = dp.y1;
+            st_.f = dp.f1;
+            dop853_ = dp;
+            dop853_valid_ = true;
+            dense853_valid_ = false;
+            return true;
+        }
+        h *= step_factor(dp.error, 8.0, 1.0 / 3.0, 1.0);
+        rejected = true;
+    }
+}
+
+bool FlightStepper::try_dopri5(double t0, double& t1, State& y1) {
+    constexpr double eps = std::numeric_limits<double>::epsilon();
+    double h = std::min(st_.h_next, st_.t_start + scenario_.max_time - t0);
+    bool rejected = false;
+    for (;;) {
+        if (h < 64.0 * eps * std::max(1.0, std::abs(t0))) {
+            st_.status = Status::step_size_too_small;
+            return false;
+        }
         DormandPrinceStep dp = dormand_prince_step([this](const State& y) { return rhs(y); },
                                                    st_.y, st_.f, h, scenario_.rtol, scenario_.atol);
-        const double err = dp.error;
-        if (err <= 1.0) {
-            double factor = err == 0.0 ? 5.0 : std::clamp(0.9 * std::pow(err, -0.2), 0.2, 5.0);
+        if (dp.error <= 1.0) {
+            double factor = step_factor(dp.error, 5.0, 0.2, 5.0);
             if (rejected) factor = std::min(factor, 1.0);
             st_.h_next = h * factor;
             st_.h_last = h;
@@ -114,9 +158,22 @@ bool FlightStepper::try_step(double& t1, State& y1) {
             st_.dense = dp;
             return true;
         }
-        h *= std::max(0.2, 0.9 * std::pow(err, -0.2));
+        h *= step_factor(dp.error, 5.0, 0.2, 1.0);
         rejected = true;
     }
+}
+
+void FlightStepper::ensure_dense853() const {
+    if (dense853_valid_) return;
+    if (!dop853_valid_) {
+        // After restore(): redo the last step from its start; the arithmetic is the same, so the
+        // stages are bit for bit those of the original step.
+        dop853_ = dop853_step(dynamics_, st_.y_prev, dynamics_(st_.y_prev), st_.h_last,
+                              scenario_.rtol, scenario_.atol);
+        dop853_valid_ = true;
+    }
+    dense853_ = dop853_dense(dynamics_, st_.y_prev, st_.h_last, dop853_);
+    dense853_valid_ = true;
 }
 
 State FlightStepper::state_at(double t) const {
@@ -124,7 +181,10 @@ State FlightStepper::state_at(double t) const {
     if (t >= st_.t) return st_.y;
     if (scenario_.method == Method::rk4)
         return rk4_step(dynamics_, st_.y_prev, t - st_.t_prev);
-    return st_.dense.at((t - st_.t_prev) / st_.h_last);
+    const double theta = (t - st_.t_prev) / st_.h_last;
+    if (scenario_.method == Method::dopri5) return st_.dense.at(theta);
+    ensure_dense853();
+    return dense853_.at(theta);
 }
 
 void FlightStepper::step() {
@@ -159,6 +219,13 @@ void FlightStepper::locate_events(double t1, const State& y1) {
     };
     double t_end = t1;
     const double g0 = y0[2] - ground_, g1 = y1[2] - ground_;
+    const double net_x = scenario_.net_x;
+    const bool any_event = (g0 >= 0.0 && g1 <= 0.0) || (y0[5] > 0.0 && y1[5] <= 0.0) ||
+                           (y0[0] < net_x && y1[0] >= net_x);
+    if (any_event && scenario_.method == Method::adaptive && !dense853_valid_) {
+        ensure_dense853();  // three more stages, only in steps that hold an event
+        st_.rhs_evaluations += 3;
+    }
     if ((g0 >= 0.0 && g1 < 0.0) || (g0 > 0.0 && g1 == 0.0)) {
         t_end = locate(2, ground_, g0, g1);
         State yl = state_at(t_end);
@@ -170,7 +237,6 @@ void FlightStepper::locate_events(double t1, const State& y1) {
         const double ta = locate(5, 0.0, y0[5], y1[5]);
         if (ta <= t_end) st_.apex = {true, ta, state_at(ta)};
     }
-    const double net_x = scenario_.net_x;
     if (!st_.net.found && y0[0] < net_x && y1[0] >= net_x) {
         const double tn = locate(0, net_x, y0[0] - net_x, y1[0] - net_x);
         if (tn <= t_end) st_.net = {true, tn, state_at(tn)};

@@ -45,7 +45,14 @@ std::string format_range(const ParameterInfo& p) {
 
 const char* to_string(AeroModel m) { return m == AeroModel::stepanek ? "stepanek" : "constant"; }
 const char* to_string(Contact c) { return c == Contact::surface ? "surface" : "center"; }
-const char* to_string(Method m) { return m == Method::rk4 ? "rk4" : "adaptive"; }
+const char* to_string(Method m) {
+    switch (m) {
+        case Method::rk4: return "rk4";
+        case Method::adaptive: return "adaptive";
+        case Method::dopri5: return "dopri5";
+    }
+    return "unknown";
+}
 
 const std::vector<ParameterInfo>& parameter_table() {
     static const std::vector<ParameterInfo> table = {
@@ -128,7 +135,7 @@ double get_parameter(const Scenario& s, const std::string& name) {
 std::vector<std::string> choices(const std::string& name) {
     if (name == "aero") return {"stepanek", "constant"};
     if (name == "contact") return {"surface", "center"};
-    if (name == "method") return {"rk4", "adaptive"};
+    if (name == "method") return {"rk4", "adaptive", "dopri5"};
     throw InvalidParameter(name, "unknown choice parameter '" + name +
                                      "'; known: aero, contact, method");
 }

@@ -1,6 +1,6 @@
 """spinflight: the flight of spinning balls under gravity, drag and the Magnus force.
 
-A C++17 core (RK4 as in Ignatyev 2026, and an adaptive Dormand–Prince method, both with events
+A C++17 core (RK4 as in Ignatyev 2026, and adaptive DOP853 and Dormand–Prince 5(4) methods, with events
 located inside the step) with a Python API, a command line tool and an FMI 2.0 FMU.
 """
 

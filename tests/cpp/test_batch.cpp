@@ -34,7 +34,7 @@ TEST_CASE("batch rows equal single simulations, on 1 and 2 threads") {
     }
     const std::vector<BatchColumn> cols = {
         {"speed", speed.data(), n}, {"angle", angle.data(), n}, {"spin", spin.data(), n}};
-    for (Method m : {Method::rk4, Method::adaptive}) {
+    for (Method m : {Method::rk4, Method::adaptive, Method::dopri5}) {
         Scenario base;
         base.method = m;
         Buffers one(n), two(n);

@@ -19,7 +19,7 @@ Scenario vacuum_shot(Method m) {
 }  // namespace
 
 TEST_CASE("vacuum parabola: landing, apex and net against the closed form") {
-    for (Method m : {Method::rk4, Method::adaptive}) {
+    for (Method m : {Method::rk4, Method::adaptive, Method::dopri5}) {
         const Scenario s = vacuum_shot(m);
         const FlightResult r = simulate(s);
         const double vx = s.speed * std::cos(s.angle * pi / 180);
@@ -79,6 +79,12 @@ TEST_CASE("adaptive method agrees with RK4 on a drag + Magnus shot") {
     CHECK_CLOSE(a.landing.y[1], c.landing.y[1], 1e-9);
     CHECK_CLOSE(a.landing.t, c.landing.t, 1e-10);
     CHECK(c.steps < a.steps / 5);
+    // Dormand–Prince 5(4) at the same tight tolerance lands at the same point.
+    s.method = Method::dopri5;
+    const FlightResult d = simulate(s);
+    CHECK_CLOSE(a.landing.y[0], d.landing.y[0], 1e-9);
+    CHECK_CLOSE(a.landing.t, d.landing.t, 1e-10);
+    CHECK(d.steps > c.steps);  // the eighth-order method needs fewer steps
 }
 
 TEST_CASE("a ball that never lands stops at max_time with a reason") {
@@ -87,7 +93,7 @@ TEST_CASE("a ball that never lands stops at max_time with a reason") {
     s.density = 0.0;
     s.angle = 5.0;
     s.max_time = 2.0;
-    for (Method m : {Method::rk4, Method::adaptive}) {
+    for (Method m : {Method::rk4, Method::adaptive, Method::dopri5}) {
         s.method = m;
         const FlightResult r = simulate(s);
         CHECK(r.status == Status::max_time_reached);
@@ -132,18 +138,38 @@ TEST_CASE("sampled states equal the stepper's own interpolant and stop at contac
     CHECK_THROWS(sample_states(c, bad, 2, out));
 }
 
-TEST_CASE("stepper state restores exactly") {
+TEST_CASE("stepper state restores exactly, for every method") {
+    for (Method m : {Method::rk4, Method::adaptive, Method::dopri5}) {
+        Scenario s;
+        s.method = m;
+        FlightStepper a(s);
+        a.advance_to(0.3);
+        const StepperState saved = a.state();
+        const State mid = a.state_at(0.5 * (saved.t_prev + saved.t));
+        a.run();
+        FlightStepper b(s);
+        b.restore(saved);
+        // The interpolant of the step in progress is rebuilt bit for bit.
+        CHECK(b.state_at(0.5 * (saved.t_prev + saved.t)) == mid);
+        b.run();
+        CHECK(a.state().landing.t == b.state().landing.t);
+        CHECK(a.state().landing.y == b.state().landing.y);
+    }
+}
+
+TEST_CASE("DOP853 dense output is exact for a vacuum flight inside a step") {
+    // Vacuum flight: positions are quadratic in t, so the extension must reproduce them to
+    // rounding (a wrong dense-output coefficient breaks this).
     Scenario s;
-    s.method = Method::rk4;
+    s.density = 0.0;
     FlightStepper a(s);
-    a.advance_to(0.3);
-    const StepperState saved = a.state();
-    a.run();
-    FlightStepper b(s);
-    b.restore(saved);
-    b.run();
-    CHECK(a.state().landing.t == b.state().landing.t);
-    CHECK(a.state().landing.y == b.state().landing.y);
+    a.step();
+    const StepperState& st = a.state();
+    const double vz = s.speed * std::sin(s.angle * 3.14159265358979323846 / 180);
+    for (double f : {0.1, 0.37, 0.8}) {
+        const double t = st.t_prev + f * (st.t - st.t_prev);
+        CHECK_CLOSE(a.state_at(t)[2], s.height + vz * t - 0.5 * s.gravity * t * t, 1e-13);
+    }
 }
 
 TEST_CASE("launch resting on the ground and aimed down lands at once") {

@@ -1,4 +1,5 @@
-"""The adaptive Dormand-Prince method and the RK4 reference method against an independent solution.
+"""The adaptive methods (DOP853, the default, and Dormand-Prince 5(4)) and the RK4 reference
+method against an independent solution.
 
 The reference is ``reference_flight`` from conftest.py: scipy ``solve_ivp`` DOP853 at
 rtol = atol = 1e-12 on the 3D equations of DESIGN.md section 2 (drag, Magnus, wind), written
@@ -6,7 +7,8 @@ from the formulas, with the landing, apex and net crossing located on its dense 
 
 Contracts checked here (issue 6, DESIGN.md section 3):
 - adaptive at default tolerances: landing, apex and net crossing within 1e-6 of the reference
-  (observed: 6e-10 m at most with rtol = atol = 1e-10, 4.3e-8 m with rtol = atol = 1e-8);
+  (observed with DOP853 at its default rtol = atol = 1e-11: about 2e-10 m at most);
+- dopri5 at a user-set tolerance: within the same bounds as the default method;
 - RK4 with h = 1e-3: within 1e-9 (observed: about 5e-12 m, the reference's own level);
 - tolerances and step sizes chosen by the user move the result towards the reference.
 """
@@ -127,6 +129,13 @@ def test_adaptive_agrees_with_rk4(index: int) -> None:
     assert abs(adaptive.landing.y - rk4.landing.y) < 1e-6
     # The adaptive method is the fast one: far fewer right-hand-side evaluations.
     assert adaptive.rhs_evaluations * 5 < rk4.rhs_evaluations
+
+
+@pytest.mark.parametrize("index", range(len(SHOTS)), ids=IDS)
+def test_dopri5_matches_reference(index: int, references: list[Any]) -> None:
+    result = spinflight.simulate(**keywords(SHOTS[index]), method="dopri5", rtol=1e-11, atol=1e-11)
+    assert result.method == "dopri5"
+    check_events(result, references[index], 1e-9)
 
 
 def test_default_landing_error_is_far_below_contract(references: list[Any]) -> None:

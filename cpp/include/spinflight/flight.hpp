@@ -57,7 +57,7 @@ struct StepperState {
     Status status = Status::in_flight;
     EventPoint landing, apex, net;
     Validity validity;
-    DormandPrinceStep dense{};     // adaptive: dense output of the last step
+    DormandPrinceStep dense{};     // dopri5: dense output of the last step
 };
 
 class FlightStepper {
@@ -78,7 +78,10 @@ public:
     State state_at(double t) const;
 
     const StepperState& state() const { return st_; }
-    void restore(const StepperState& s) { st_ = s; }
+    void restore(const StepperState& s) {
+        st_ = s;
+        dop853_valid_ = dense853_valid_ = false;  // rebuilt from y_prev and h_last when needed
+    }
     const Scenario& scenario() const { return scenario_; }
     const Dynamics& dynamics() const { return dynamics_; }
     // Changing the wind in flight takes effect from the next step (co-simulation inputs).
@@ -94,6 +97,9 @@ private:
     }
     double initial_step();
     bool try_step(double& t1, State& y1);
+    bool try_dop853(double t0, double& t1, State& y1);
+    bool try_dopri5(double t0, double& t1, State& y1);
+    void ensure_dense853() const;
     void locate_events(double t1, const State& y1);
     void update_validity(double t0, const State& y0, double t1, const State& y1);
 
@@ -102,6 +108,12 @@ private:
     double ground_;   // height of the ball's centre at ground contact
     double net_top_;  // height of the ball's centre when it just touches the net top
     StepperState st_;
+    // DOP853: stages of the last step and its continuous extension, derived from st_ (y_prev,
+    // h_last) and rebuilt on demand, so they are not part of the saved state.
+    mutable Dop853Step dop853_{};
+    mutable Dop853Dense dense853_{};
+    mutable bool dop853_valid_ = false;
+    mutable bool dense853_valid_ = false;
 };
 
 // A whole flight with its samples.

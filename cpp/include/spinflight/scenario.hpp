@@ -10,7 +10,9 @@ namespace spinflight {
 
 enum class AeroModel { stepanek = 0, constant = 1 };
 enum class Contact { surface = 0, center = 1 };
-enum class Method { rk4 = 0, adaptive = 1 };
+// rk4: the paper's fixed-step RK4. adaptive: DOP853 (8th order, error control, 7th-order dense
+// output), the fast default. dopri5: Dormand–Prince 5(4) with 4th-order dense output.
+enum class Method { rk4 = 0, adaptive = 1, dopri5 = 2 };
 
 struct Scenario {
     // Ball
@@ -43,8 +45,8 @@ struct Scenario {
     // Solver
     Method method = Method::adaptive;
     double step = 1e-3;        // s, RK4 step (the paper: h = 0.001 s)
-    double rtol = 1e-10;       // adaptive method: landing within ~5e-10 m of the exact solution
-    double atol = 1e-10;       // adaptive method, m and m/s
+    double rtol = 1e-11;       // adaptive method: landing within ~2e-10 m of the exact solution
+    double atol = 1e-11;       // adaptive method, m and m/s
     double max_time = 30.0;    // s; a flight that has not landed by then ends with a reason
 };
 

@@ -88,7 +88,11 @@ def add_model_options(parser: argparse.ArgumentParser, launch: bool = True) -> N
     for name in _COURT:
         g.add_argument(f"--{name.replace('_', '-')}", type=finite_float, help=_help(name))
     g = parser.add_argument_group("solver")
-    g.add_argument("--method", choices=CHOICES["method"], help="integrator (default adaptive)")
+    g.add_argument(
+        "--method",
+        choices=CHOICES["method"],
+        help="integrator: adaptive (DOP853, the default), rk4 (the paper's, fixed --step), dopri5",
+    )
     for name in _SOLVER:
         g.add_argument(f"--{name.replace('_', '-')}", type=finite_float, help=_help(name))
 
