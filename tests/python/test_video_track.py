@@ -37,15 +37,12 @@ def _flight():
 def side_video(tmp_path_factory):
     """200 frames, 320x240: the whole flight to just before landing, square to the camera."""
     d = tmp_path_factory.mktemp("track")
-    r = _flight()
-    cal = ScaleCalibration(p1=(10, 220), p2=(270, 220), distance=20.0)
-    times = np.arange(200) / FPS
-    assert times[-1] < r.landing.t
-    centre = syn.trajectory_pixels(r.t, r.x, r.z, cal)
     path = str(d / "side.avi")
-    syn.render_video(path, times, centre, 4.0, syn.spinning(SPIN), syn.court_background(320, 240), FPS,
-                     exposure=1 / 500, noise=3.0, hidden=HIDDEN, seed=11)
-    return {"path": path, "dir": d, "times": times, "truth_px": centre(times), "flight": r, "cal": cal}
+    assert SCALE == ",".join(f"{v:g}" for v in syn.FLIGHT_SCALE)
+    truth = syn.flight_video(path, **LAUNCH, fps=FPS, frames=200, hidden=HIDDEN, seed=11)
+    r, times = truth["flight"], truth["t"]
+    assert times[-1] < r.landing.t
+    return {"path": path, "dir": d, "times": times, "truth_px": truth["pixel"], "flight": r, "cal": truth["calibration"]}
 
 
 def _track(video, *extra, out=None, capsys=None):

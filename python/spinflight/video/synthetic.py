@@ -234,3 +234,54 @@ def spin_video(
     )
     truth["rpm"] = np.array([rpm])
     return truth
+
+
+#: Calibration of :func:`flight_video`'s default scene, as ``spinflight track --scale`` takes it:
+#: pixels (10, 220) and (270, 220) are 20 m apart (13 px/m), the first is the launch point's foot.
+FLIGHT_SCALE = (10.0, 220.0, 270.0, 220.0, 20.0)
+
+
+def flight_video(
+    path: str,
+    preset: str | None = "paper",
+    *,
+    speed: float = 15.0,
+    angle: float = 40.0,
+    spin: float = 2500.0,
+    height: float = 1.0,
+    fps: float = 120.0,
+    frames: int | None = None,
+    width: int = 320,
+    image_height: int = 240,
+    scale: Sequence[float] = FLIGHT_SCALE,
+    ball_radius: float = 4.0,
+    exposure: float = 1 / 500,
+    noise: float = 3.0,
+    hidden: Sequence[int] = (),
+    seed: int = 0,
+    codec: str = "FFV1",
+) -> dict[str, Any]:
+    """A side-on video of a model flight (:func:`spinflight.simulate` from ``preset`` with the
+    given launch), square to the camera and calibrated by ``scale`` = (u1, v1, u2, v2, metres),
+    to try ``spinflight track`` on::
+
+        flight_video("flight.avi")
+        # spinflight track flight.avi --fps 120 --scale 10,220,270,220,20
+
+    ``frames`` defaults to every frame before ground contact. Returns the truth: t, pixel,
+    radius, the flight (:class:`spinflight.FlightResult`) and the calibration.
+    """
+    from ..simulation import simulate
+    from .calibration import scale_calibration
+
+    flight = simulate(preset, output_step=1e-4, speed=speed, angle=angle, spin=spin, height=height)
+    cal = scale_calibration(list(scale))
+    count = int(math.floor(flight.landing.t * fps)) if frames is None else int(frames)
+    times = np.arange(count) / fps
+    centre = trajectory_pixels(flight.t, flight.x, flight.z, cal)
+    truth: dict[str, Any] = render_video(
+        path, times, centre, ball_radius, spinning(spin), court_background(width, image_height), fps,
+        exposure=exposure, noise=noise, hidden=hidden, seed=seed, codec=codec,
+    )
+    truth.update(flight=flight, calibration=cal)
+    return truth
