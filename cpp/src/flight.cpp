@@ -59,8 +59,8 @@ FlightStepper::FlightStepper(const Scenario& s, double t_start)
 
 double FlightStepper::initial_step() {
     // Starting-step heuristic of Hairer, Nørsett & Wanner (Solving ODEs I, II.4): an explicit
-    // Euler probe estimates the second derivative, and h is chosen so that a fifth-order error
-    // term meets the tolerance. Saves the several rejected or tiny steps a fixed guess costs.
+    // Euler probe estimates the second derivative, and h is chosen so that an error term of the
+    // method's order meets the tolerance. Saves the several rejected or tiny steps a fixed guess costs.
     const State& y0 = st_.y;
     const State& f0 = st_.f;
     auto norm = [&](const State& v) {
@@ -195,6 +195,7 @@ void FlightStepper::step() {
     }
     double t1;
     State y1;
+    const State f0 = st_.f;  // f at the start of the step (adaptive methods keep it current)
     if (!try_step(t1, y1)) return;
     if (!y1.allFinite()) {
         st_.status = Status::non_finite;
@@ -206,7 +207,7 @@ void FlightStepper::step() {
     st_.y = y1;
     ++st_.steps;
     locate_events(t1, y1);
-    update_validity(st_.t_prev, st_.y_prev, st_.t, st_.y);
+    update_validity(st_.t_prev, st_.y_prev, f0, st_.t, st_.y);
 }
 
 void FlightStepper::locate_events(double t1, const State& y1) {
@@ -222,10 +223,7 @@ void FlightStepper::locate_events(double t1, const State& y1) {
     const double net_x = scenario_.net_x;
     const bool any_event = (g0 >= 0.0 && g1 <= 0.0) || (y0[5] > 0.0 && y1[5] <= 0.0) ||
                            (y0[0] < net_x && y1[0] >= net_x);
-    if (any_event && scenario_.method == Method::adaptive && !dense853_valid_) {
-        ensure_dense853();  // three more stages, only in steps that hold an event
-        st_.rhs_evaluations += 3;
-    }
+    if (any_event) prepare_dense();
     if ((g0 >= 0.0 && g1 < 0.0) || (g0 > 0.0 && g1 == 0.0)) {
         t_end = locate(2, ground_, g0, g1);
         State yl = state_at(t_end);
@@ -247,19 +245,56 @@ void FlightStepper::locate_events(double t1, const State& y1) {
     }
 }
 
-void FlightStepper::update_validity(double t0, const State& y0, double t1, const State& y1) {
+void FlightStepper::update_validity(double t0, const State& y0, const State& f0, double t1,
+                                    const State& y1) {
     Validity& v = st_.validity;
+    auto air_speed_at = [this](double t) { return dynamics_.air_speed(state_at(t)); };
     const double u0 = dynamics_.air_speed(y0), u1 = dynamics_.air_speed(y1);
     v.speed_min = std::min(v.speed_min, u1);
     v.speed_max = std::max(v.speed_max, u1);
     if (!v.bounded) return;
+    const bool adaptive = scenario_.method != Method::rk4;
+    if (adaptive) {
+        // Long adaptive steps can hide the slowest (or fastest) point of the flight between their
+        // ends. d|u|/dt has the sign of u.a; where it changes sign inside the step, the extremum
+        // is found on the dense output by golden-section search (no further RHS evaluations).
+        const Vec3 w = dynamics_.wind();
+        // f(y1) is the FSAL stage of the step, except where a ground contact cut the step short.
+        const State f1 = st_.status == Status::landed ? dynamics_(y1) : st_.f;
+        const double p0 = (y0.tail<3>() - w).dot(f0.tail<3>());
+        const double p1 = (y1.tail<3>() - w).dot(f1.tail<3>());
+        if ((p0 < 0.0) != (p1 < 0.0)) {
+            prepare_dense();
+            const double sign = p0 < 0.0 ? 1.0 : -1.0;  // +1: a minimum, -1: a maximum
+            const double te = golden_section_minimum(
+                [&](double t) { return sign * air_speed_at(t); }, t0, t1);
+            const double ue = air_speed_at(te);
+            v.speed_min = std::min(v.speed_min, ue);
+            v.speed_max = std::max(v.speed_max, ue);
+        }
+    }
     const ValidityRange range = validity_range(scenario_);
     const bool in0 = v.spin_in_range && speed_in(range, u0);
     const bool in1 = v.spin_in_range && speed_in(range, u1);
-    const double dt = t1 - t0;
-    if (!in0 && !in1) v.time_outside += dt;
-    else if (in0 != in1) v.time_outside += 0.5 * dt;
-    if (!in1 && std::isnan(v.first_exit)) v.first_exit = in0 ? 0.5 * (t0 + t1) : t0;
+    if (!in0 && !in1) v.time_outside += t1 - t0;
+    if (in0 != in1) {
+        // The speed crosses a bound of the fitted range inside the step: find when.
+        const double u_out = in0 ? u1 : u0;
+        const double bound = u_out > range.speed_max ? range.speed_max : range.speed_min;
+        if (adaptive) prepare_dense();
+        const double tc = brent_root([&](double t) { return air_speed_at(t) - bound; }, t0, t1,
+                                     u0 - bound, u1 - bound);
+        v.time_outside += in0 ? t1 - tc : tc - t0;
+        if (in0 && std::isnan(v.first_exit)) v.first_exit = tc;
+    }
+    if (!in0 && !in1 && std::isnan(v.first_exit)) v.first_exit = t0;
+}
+
+void FlightStepper::prepare_dense() {
+    if (scenario_.method == Method::adaptive && !dense853_valid_) {
+        ensure_dense853();  // three more stages, only in steps that need the interpolant
+        st_.rhs_evaluations += 3;
+    }
 }
 
 void FlightStepper::advance_to(double t) {

@@ -87,6 +87,37 @@ TEST_CASE("adaptive method agrees with RK4 on a drag + Magnus shot") {
     CHECK(d.steps > c.steps);  // the eighth-order method needs fewer steps
 }
 
+TEST_CASE("validity: range crossings and the slowest point are located inside long steps") {
+    // A 31 m/s lob leaves the Stepanek range (v > 28 m/s) at launch, re-enters it, and slows to
+    // its minimum speed near the apex. Reference: a fine RK4 run read sample by sample.
+    Scenario s;
+    s.speed = 31.0;
+    s.angle = 30.0;
+    s.spin = 2000.0;
+    Scenario fine = s;
+    fine.method = Method::rk4;
+    fine.step = 2e-5;
+    const FlightResult ref = simulate(fine);
+    const Dynamics f(s);
+    double t_cross = 0.0, u_min = 1e300;
+    for (std::size_t i = 1; i < ref.t.size(); ++i) {
+        const double u0 = f.air_speed(ref.y[i - 1]), u1 = f.air_speed(ref.y[i]);
+        if (u0 > 28.0 && u1 <= 28.0)
+            t_cross = ref.t[i - 1] + (u0 - 28.0) / (u0 - u1) * (ref.t[i] - ref.t[i - 1]);
+        u_min = std::min(u_min, u1);
+    }
+    for (Method m : {Method::adaptive, Method::dopri5}) {
+        s.method = m;
+        const FlightResult r = simulate(s);
+        CHECK(r.steps < (m == Method::adaptive ? 15 : 80));  // steps far longer than 1 ms
+        CHECK(!r.validity.in_range());
+        CHECK_CLOSE(r.validity.first_exit, 0.0, 0.0);
+        CHECK_CLOSE(r.validity.time_outside, t_cross, 1e-8);
+        CHECK_CLOSE(r.validity.speed_min, u_min, 1e-8);
+        CHECK_CLOSE(r.validity.speed_max, 31.0, 1e-12);
+    }
+}
+
 TEST_CASE("a ball that never lands stops at max_time with a reason") {
     Scenario s;
     s.gravity = 0.0;

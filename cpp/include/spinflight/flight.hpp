@@ -38,7 +38,7 @@ struct Validity {
     double spin_rpm = 0.0;        // spin magnitude
     double speed_min = std::numeric_limits<double>::infinity();   // air-relative speed seen
     double speed_max = 0.0;
-    double time_outside = 0.0;    // s spent outside the range (to within one step)
+    double time_outside = 0.0;    // s spent outside the range (crossings located in the step)
     double first_exit = std::numeric_limits<double>::quiet_NaN();  // first time outside
     bool in_range() const { return time_outside == 0.0 && std::isnan(first_exit); }
 };
@@ -101,7 +101,8 @@ private:
     bool try_dopri5(double t0, double& t1, State& y1);
     void ensure_dense853() const;
     void locate_events(double t1, const State& y1);
-    void update_validity(double t0, const State& y0, double t1, const State& y1);
+    void update_validity(double t0, const State& y0, const State& f0, double t1, const State& y1);
+    void prepare_dense();
 
     Scenario scenario_;
     Dynamics dynamics_;

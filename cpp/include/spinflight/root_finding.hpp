@@ -66,4 +66,30 @@ double brent_root(const G& g, double a, double b, double fa, double fb, double x
     return b;
 }
 
+// Minimum of a unimodal g on [a, b] by golden-section search, to a bracket of about
+// 1e-8 (b - a): the value at a smooth minimum is then exact to rounding (it is flat there).
+template <class G>
+double golden_section_minimum(const G& g, double a, double b, int iterations = 60) {
+    const double r = 0.5 * (std::sqrt(5.0) - 1.0);
+    double c = b - r * (b - a), d = a + r * (b - a);
+    double gc = g(c), gd = g(d);
+    const double stop = 1e-8 * (b - a);
+    for (int i = 0; i < iterations && (b - a) > stop; ++i) {
+        if (gc < gd) {
+            b = d;
+            d = c;
+            gd = gc;
+            c = b - r * (b - a);
+            gc = g(c);
+        } else {
+            a = c;
+            c = d;
+            gc = gd;
+            d = a + r * (b - a);
+            gd = g(d);
+        }
+    }
+    return gc < gd ? c : d;
+}
+
 }  // namespace spinflight
