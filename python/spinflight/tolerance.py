@@ -37,7 +37,8 @@ SCAN_STEP = {"speed": 0.5, "angle": 0.5}
 #: Brent's method stops when the boundary is known to this width (m/s or deg).
 TOLERANCE = 1e-9
 #: Adaptive-method tolerances of the boundary flights unless given: tight enough that the located
-#: boundaries agree with RK4 h = 1e-3 to about 1e-10 (the core's default 1e-8 moves them by ~5e-8).
+#: boundaries agree with RK4 h = 1e-3 to about 1e-10. This is also the core's default today; it is
+#: kept explicit so that the table's precision does not depend on that default.
 BOUNDARY_SOLVER: dict[str, float] = {"rtol": 1e-11, "atol": 1e-11}
 
 BOUNDARIES = ("net", "baseline")

@@ -55,7 +55,8 @@ def vector3(text: str) -> tuple[float, float, float]:
 
 def _help(name: str) -> str:
     row = NUMERIC[name]
-    return f"{row['description']} ({row['unit']})"
+    unit = row["unit"]
+    return row["description"] if unit == "1" else f"{row['description']} ({unit})"
 
 
 # Options that every model-running subcommand takes, by Python keyword.
