@@ -43,6 +43,7 @@ void write_row(const BatchOutput& out, std::size_t i, const StepperState& st, do
     out.landing_t[i] = st.landing.t;
     out.landing_x[i] = l[0];
     out.landing_y[i] = l[1];
+    out.landing_z[i] = l[2];
     out.landing_vx[i] = l[3];
     out.landing_vy[i] = l[4];
     out.landing_vz[i] = l[5];

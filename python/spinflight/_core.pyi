@@ -61,6 +61,7 @@ class _BatchDict(TypedDict, total=False):
     landing_t: _Array
     landing_x: _Array
     landing_y: _Array
+    landing_z: _Array
     landing_vx: _Array
     landing_vy: _Array
     landing_vz: _Array

@@ -403,6 +403,7 @@ def simulate_batch(
             t=raw["landing_t"],
             x=raw["landing_x"],
             y=raw["landing_y"],
+            z=raw["landing_z"],
             vx=raw["landing_vx"],
             vy=raw["landing_vy"],
             vz=raw["landing_vz"],

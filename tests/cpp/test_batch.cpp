@@ -9,12 +9,12 @@ namespace {
 
 struct Buffers {
     explicit Buffers(std::size_t n)
-        : status(n), steps(n), in_range(n), d(15, std::vector<double>(n)) {}
+        : status(n), steps(n), in_range(n), d(16, std::vector<double>(n)) {}
     BatchOutput out() {
         return {status.data(), steps.data(), d[0].data(), d[1].data(), d[2].data(), d[3].data(),
                 d[4].data(), d[5].data(), d[6].data(), d[7].data(), d[8].data(), d[9].data(),
                 d[10].data(), d[11].data(), d[12].data(), d[13].data(), d[14].data(),
-                in_range.data()};
+                d[15].data(), in_range.data()};
     }
     std::vector<std::int8_t> status;
     std::vector<std::int32_t> steps;
@@ -42,7 +42,7 @@ TEST_CASE("batch rows equal single simulations, on 1 and 2 threads") {
         const BatchReport rep = run_batch(base, cols, two.out(), 2);
         CHECK(rep.errors.empty());
         bool same = true;
-        for (std::size_t k = 0; k < 15; ++k)
+        for (std::size_t k = 0; k < 16; ++k)
             for (std::size_t i = 0; i < n; ++i)
                 same = same && (one.d[k][i] == two.d[k][i] ||
                                 (std::isnan(one.d[k][i]) && std::isnan(two.d[k][i])));
@@ -57,8 +57,9 @@ TEST_CASE("batch rows equal single simulations, on 1 and 2 threads") {
             CHECK(one.d[1][i] == r.landing.y[0]);
             CHECK(one.steps[i] == r.steps);
             CHECK(one.status[i] == static_cast<std::int8_t>(Status::landed));
-            if (r.net.found) CHECK(one.d[13][i] == r.net_clearance);
-            else CHECK(std::isnan(one.d[13][i]));
+            if (r.net.found) CHECK(one.d[14][i] == r.net_clearance);
+            else CHECK(std::isnan(one.d[14][i]));
+            CHECK(one.d[3][i] == r.landing.y[2]);
         }
     }
 }

@@ -45,6 +45,7 @@ def single_summary(**params: Any) -> dict[str, float]:
         "landing.t": r.landing.t,
         "landing.x": r.landing.x,
         "landing.y": r.landing.y,
+        "landing.z": r.landing.z,
         "landing.vx": r.landing.vx,
         "landing.vy": r.landing.vy,
         "landing.vz": r.landing.vz,

@@ -26,7 +26,7 @@ struct BatchColumn {
 struct BatchOutput {
     std::int8_t* status;
     std::int32_t* steps;
-    double *landing_t, *landing_x, *landing_y, *landing_vx, *landing_vy, *landing_vz;
+    double *landing_t, *landing_x, *landing_y, *landing_z, *landing_vx, *landing_vy, *landing_vz;
     double *apex_t, *apex_x, *apex_y, *apex_z;
     double *net_t, *net_y, *net_z, *net_clearance;
     double* time_outside;  // s outside the coefficient model's range

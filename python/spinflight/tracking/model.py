@@ -89,11 +89,7 @@ def model_states(times: np.ndarray, preset: str | None = "paper", **params: Any)
     n = len(batch)
     samples = np.asarray(batch.samples)[..., [0, 2, 3, 5]]  # x, z, vx, vz
     landing_t = np.asarray(batch.landing.t, dtype=float)
-    base = batch.parameters
-    contact = base.get("contact", "surface")
-    diameter = np.broadcast_to(np.asarray(base.get("diameter", 0.0), dtype=float), (n,))
-    land_z = diameter / 2.0 if contact == "surface" else np.zeros(n)
-    land = np.stack([batch.landing.x, land_z, batch.landing.vx, batch.landing.vz], axis=1)
+    land = np.stack([batch.landing.x, batch.landing.z, batch.landing.vx, batch.landing.vz], axis=1)
     out = np.empty((n, times.size, 4))
     pos_in = np.searchsorted(inside, times)
     for r in range(n):
