@@ -17,7 +17,8 @@ target_compile_options(spinflight_core PRIVATE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>
   $<$<AND:$<BOOL:${SPINFLIGHT_WERROR}>,$<CXX_COMPILER_ID:GNU,Clang>>:-Werror>)
 set_target_properties(spinflight_core PROPERTIES
-  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+  EXPORT_NAME core)  # installed as spinflight::core, the same name as inside this build
 
 if(NOT DEFINED SKBUILD)
   include(GNUInstallDirs)
