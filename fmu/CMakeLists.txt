@@ -56,7 +56,7 @@ add_custom_command(
 
 # The binary: only the fmi2* functions are exported (FMI2_Export in fmi2Functions.h); the C++
 # runtime is linked statically and kept private so the FMU loads in any host.
-add_library(spinflight_fmu_binary MODULE fmi2_cosimulation.cpp unload.cpp)
+add_library(spinflight_fmu_binary MODULE fmi2_functions.cpp unload.cpp)
 target_include_directories(spinflight_fmu_binary PRIVATE ${SPINFLIGHT_FMI_HEADERS})
 target_link_libraries(spinflight_fmu_binary PRIVATE spinflight_fmu_model spinflight::core)
 target_compile_options(spinflight_fmu_binary PRIVATE ${_warnings})

@@ -49,7 +49,7 @@ void check_value(const Variable& v, double value) {
 }
 
 // Layout of the serialised state; bump when the fields below change.
-constexpr std::uint32_t model_format = 1;
+constexpr std::uint32_t model_format = 2;
 
 // The core's StepperState is serialised field by field. If it gains a field this stops compiling:
 // add the field to write_stepper/read_stepper and bump model_format.
@@ -147,10 +147,11 @@ Scenario default_scenario() {
     return s;
 }
 
-Model::Model()
+Model::Model(Interface interface)
     : scenario_(default_scenario()),
       wind_input_(scenario_.wind_x, scenario_.wind_y, scenario_.wind_z),
-      wind_in_use_(wind_input_) {}
+      wind_in_use_(wind_input_),
+      interface_(interface) {}
 
 double& Model::real_parameter(Var v) {
     return scenario_.*parameter_info(variable(v).core).member;
@@ -165,6 +166,8 @@ void Model::set_real(Var v, double value) {
     if (row.type != Type::real) throw ModelError(std::string(row.name) + " is not a Real variable");
     if (row.causality == Causality::output)
         throw ModelError(std::string(row.name) + " is an output and cannot be set");
+    if (row.causality == Causality::local)
+        throw ModelError(std::string(row.name) + " is a state derivative and cannot be set");
     check_value(row, value);
     switch (v) {
         case Var::wind_x: wind_input_[0] = value; break;
@@ -172,6 +175,7 @@ void Model::set_real(Var v, double value) {
         case Var::wind_z: wind_input_[2] = value; break;
         default: real_parameter(v) = value; break;
     }
+    if (continuous_) continuous_->dynamics.set_wind(wind_input_);
 }
 
 void Model::set_integer(Var v, int value) {
@@ -206,8 +210,36 @@ bool Model::get_boolean(Var v) const {
     throw ModelError(std::string(variable(v).name) + " is not a Boolean variable");
 }
 
+State Model::derivative() const {
+    const Outputs o = outputs();  // validates the scenario before initialisation
+    if (o.landed) return State::Zero();
+    if (continuous_) return continuous_->dynamics(o.y);
+    if (stepper_) return stepper_->dynamics()(o.y);  // the wind of the last step
+    Dynamics d(scenario_);
+    d.set_wind(wind_input_);
+    return d(o.y);
+}
+
+State Model::me_state() const {
+    if (continuous_) return continuous_->x;
+    Scenario s = scenario_;
+    validate(s);  // reports bad parameters here too
+    return initial_state(s);
+}
+
 Model::Outputs Model::outputs() const {
     Outputs o{};
+    if (interface_ == Interface::model_exchange) {
+        o.y = me_state();
+        o.landed = continuous_ && continuous_->landed;
+        if (o.landed) {
+            o.landing_time = continuous_->landing_time;
+            o.landing_x = continuous_->landing[0];
+            o.landing_y = continuous_->landing[1];
+            o.landing_speed = continuous_->landing.tail<3>().norm();
+        }
+        return o;
+    }
     // Before initialisation the outputs are those at launch, from a stepper made for the purpose
     // (it also validates the scenario, so bad parameters are reported here too).
     std::optional<FlightStepper> provisional;
@@ -242,7 +274,11 @@ Model::Outputs Model::outputs() const {
 double Model::get_real(Var v) const {
     const Variable& row = variable(v);
     if (row.type != Type::real) throw ModelError(std::string(row.name) + " is not a Real variable");
-    if (row.causality != Causality::output) {
+    if (row.causality == Causality::local) {
+        for (std::size_t i = 0; i < state_count; ++i)
+            if (state_derivatives[i] == v) return derivative()[static_cast<Eigen::Index>(i)];
+    }
+    if (row.causality == Causality::parameter || row.causality == Causality::input) {
         switch (v) {
             case Var::wind_x: return wind_input_[0];
             case Var::wind_y: return wind_input_[1];
@@ -278,6 +314,15 @@ void Model::initialize() {
     scenario_.wind_x = wind_input_[0];
     scenario_.wind_y = wind_input_[1];
     scenario_.wind_z = wind_input_[2];
+    if (interface_ == Interface::model_exchange) {
+        validate(scenario_);  // throws InvalidParameter for a bad scenario
+        continuous_.emplace(Continuous{Dynamics(scenario_), initial_state(scenario_), false, 0.0,
+                                       State::Zero()});
+        continuous_->dynamics.set_wind(wind_input_);
+        wind_in_use_ = wind_input_;
+        time_ = start_time_;
+        return;
+    }
     // Time must be able to move by one solver step at the latest time of the flight.
     const double t_end = std::abs(start_time_) + scenario_.max_time;
     if (scenario_.step < 1e3 * std::numeric_limits<double>::epsilon() * std::max(1.0, t_end))
@@ -290,6 +335,8 @@ void Model::initialize() {
 }
 
 StepOutcome Model::do_step(double t, double h) {
+    if (interface_ != Interface::co_simulation)
+        throw ModelError("fmi2DoStep is for co-simulation; this is a Model Exchange instance");
     if (!stepper_) throw ModelError("fmi2DoStep before the model is initialised");
     if (!std::isfinite(t))
         throw ModelError("currentCommunicationPoint = " + format_real(t) + " s is not finite");
@@ -329,13 +376,82 @@ StepOutcome Model::do_step(double t, double h) {
 }
 
 std::string Model::describe_end() const {
+    if (continuous_) {
+        std::ostringstream out;
+        out.precision(6);
+        if (continuous_->landed)
+            out << "landed at t = " << continuous_->landing_time
+                << " s, x = " << continuous_->landing[0] << " m";
+        else
+            out << "the ball did not land within max_time = " << scenario_.max_time
+                << " s (at t = " << time_ << " s it was at z = " << continuous_->x[2]
+                << " m with vz = " << continuous_->x[5] << " m/s)";
+        return out.str();
+    }
     if (!stepper_) return "not initialised";
     return spinflight::describe_end(scenario_, stepper_->state());
+}
+
+void Model::set_time(double t) {
+    if (!continuous_) throw ModelError("the time is set in Model Exchange after initialisation");
+    if (!std::isfinite(t)) throw ModelError("time = " + format_real(t) + " s is not finite");
+    time_ = t;
+}
+
+void Model::get_states(double x[]) const {
+    const State s = me_state();
+    for (std::size_t i = 0; i < state_count; ++i) x[i] = s[static_cast<Eigen::Index>(i)];
+}
+
+void Model::set_states(const double x[]) {
+    if (!continuous_) throw ModelError("the continuous states are set after initialisation");
+    for (std::size_t i = 0; i < state_count; ++i)
+        if (!std::isfinite(x[i]))
+            throw ModelError(std::string("continuous state ") + variable(continuous_states[i]).name +
+                             " = " + format_real(x[i]) + " is not finite");
+    for (std::size_t i = 0; i < state_count; ++i) continuous_->x[static_cast<Eigen::Index>(i)] = x[i];
+}
+
+void Model::get_derivatives(double dx[]) const {
+    const State d = derivative();
+    for (std::size_t i = 0; i < state_count; ++i) dx[i] = d[static_cast<Eigen::Index>(i)];
+}
+
+void Model::get_event_indicators(double z[]) const {
+    z[0] = me_state()[2] - contact_offset(scenario_);
+}
+
+EventUpdate Model::update_discrete_states() {
+    if (!continuous_) throw ModelError("event iteration before the model is initialised");
+    EventUpdate u;
+    Continuous& c = *continuous_;
+    if (c.landed) return u;
+    // Ground contact: the indicator has crossed zero, or reached it descending (a ball launched
+    // from the ground downwards or horizontally lands at once, as in the core).
+    const double g = c.x[2] - contact_offset(scenario_);
+    if (g < 0.0 || (g == 0.0 && c.x[5] <= 0.0)) {
+        c.landed = true;
+        c.landing_time = time_;
+        c.landing = c.x;
+        u.landed_now = true;
+        u.states_changed = (c.x.tail<3>().array() != 0.0).any();
+        c.x.tail<3>().setZero();
+        return u;
+    }
+    const double t_end = start_time_ + scenario_.max_time;
+    if (time_ >= t_end - communication_tolerance(t_end)) {
+        u.terminate = true;
+    } else {
+        u.next_time_defined = true;
+        u.next_time = t_end;
+    }
+    return u;
 }
 
 void Model::write(std::vector<char>& out) const {
     Writer w(out);
     w.put<std::uint32_t>(model_format);
+    w.put<std::uint8_t>(static_cast<std::uint8_t>(interface_));
     const auto& table = parameter_table();
     w.put<std::uint32_t>(static_cast<std::uint32_t>(table.size()));
     for (const ParameterInfo& p : table) w.put<double>(scenario_.*p.member);
@@ -348,16 +464,26 @@ void Model::write(std::vector<char>& out) const {
     w.put_vector(wind_in_use_);
     w.put<std::uint8_t>(stepper_ ? 1 : 0);
     if (stepper_) write_stepper(w, stepper_->state());
+    w.put<std::uint8_t>(continuous_ ? 1 : 0);
+    if (continuous_) {
+        w.put_vector(continuous_->x);
+        w.put<std::uint8_t>(continuous_->landed ? 1 : 0);
+        w.put<double>(continuous_->landing_time);
+        w.put_vector(continuous_->landing);
+    }
 }
 
 Model Model::read(const char* data, std::size_t size, std::size_t& offset) {
     Reader r(data, size, offset);
     if (r.get<std::uint32_t>() != model_format)
         throw ModelError("the serialised FMU state has a different format version");
+    const auto interface = r.get<std::uint8_t>();
+    if (interface > static_cast<std::uint8_t>(Interface::model_exchange))
+        throw ModelError("the serialised FMU state has an unknown FMI interface");
     const auto& table = parameter_table();
     if (r.get<std::uint32_t>() != table.size())
         throw ModelError("the serialised FMU state comes from a different spinflight build");
-    Model m;
+    Model m(static_cast<Interface>(interface));
     for (const ParameterInfo& p : table) m.scenario_.*p.member = r.get<double>();
     const auto aero = r.get<std::int32_t>(), contact = r.get<std::int32_t>(),
                method = r.get<std::int32_t>();
@@ -377,10 +503,25 @@ Model Model::read(const char* data, std::size_t size, std::size_t& offset) {
     // Every value goes through the core's validation again, as if it had been set.
     validate(m.scenario_);
     if (has_stepper) {
+        if (m.interface_ != Interface::co_simulation)
+            throw ModelError("the serialised FMU state mixes Model Exchange and co-simulation");
         const StepperState st = read_stepper(r);
         m.stepper_.emplace(m.scenario_, st.t_start);
         m.stepper_->restore(st);
         m.stepper_->set_wind(m.wind_in_use_);
+    }
+    if (r.get<std::uint8_t>() != 0) {
+        if (m.interface_ != Interface::model_exchange)
+            throw ModelError("the serialised FMU state mixes Model Exchange and co-simulation");
+        Continuous c{Dynamics(m.scenario_), State::Zero(), false, 0.0, State::Zero()};
+        r.get_vector(c.x);
+        c.landed = r.get<std::uint8_t>() != 0;
+        c.landing_time = r.get<double>();
+        r.get_vector(c.landing);
+        if (!c.x.allFinite() || !c.landing.allFinite() || !std::isfinite(c.landing_time))
+            throw ModelError("the serialised FMU state has non-finite continuous states");
+        c.dynamics.set_wind(m.wind_input_);
+        m.continuous_.emplace(std::move(c));
     }
     offset = r.offset();
     return m;

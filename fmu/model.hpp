@@ -13,6 +13,15 @@
 //
 // Wind inputs are held over each solver step: a step uses the wind set at the communication
 // point from which the step is taken.
+//
+// Model Exchange (the same model, integrated by the importer): the continuous states are
+// (x, y, z, vx, vy, vz) and their derivatives come from the core's Dynamics with the current wind
+// inputs. The event indicator is z - contact height (d/2 for surface contact, 0 for centre
+// contact). At an event where it has crossed zero (negative), or reached it while descending, the
+// ball lands: `landed` becomes true, the landing_* outputs take the time and state of that event,
+// the velocity states are set to 0 (valuesOfContinuousStatesChanged) and from then on all
+// derivatives are 0, so the ball rests where the importer located the contact. A ball still in the
+// air at start time + max_time asks the importer to terminate (a time event).
 #pragma once
 
 #include <cstddef>
@@ -38,9 +47,22 @@ Scenario default_scenario();
 
 enum class StepOutcome { complete, did_not_land };
 
+// Which FMI interface the instance serves.
+enum class Interface : std::uint8_t { co_simulation = 0, model_exchange = 1 };
+
+// What an event iteration of Model Exchange did.
+struct EventUpdate {
+    bool landed_now = false;      // the ground contact happened at this event
+    bool states_changed = false;  // valuesOfContinuousStatesChanged
+    bool terminate = false;       // still in the air at max_time
+    bool next_time_defined = false;
+    double next_time = 0.0;
+};
+
 class Model {
 public:
-    Model();
+    explicit Model(Interface interface = Interface::co_simulation);
+    Interface interface() const { return interface_; }
 
     // Before initialisation (parameters and inputs) and during the run (inputs only; the glue
     // checks causality). Values are checked against the core's ranges; a rejected value leaves
@@ -55,13 +77,23 @@ public:
     void set_start_time(double t);
     // Validate the whole scenario and place the ball at the launch point.
     void initialize();
-    bool initialized() const { return stepper_.has_value(); }
+    bool initialized() const { return stepper_.has_value() || continuous_.has_value(); }
 
     // Advance from the communication point t (which must be the model's time, to a tolerance)
     // by h. If the ball has not landed by max_time, the model stops there and says so.
     StepOutcome do_step(double t, double h);
     double time() const { return time_; }
     std::string describe_end() const;
+
+    // Model Exchange. Arrays hold state_count states / event_indicator_count indicators; the
+    // glue checks the sizes. Before initialisation the states are those at launch.
+    void set_time(double t);
+    void get_states(double x[]) const;
+    void set_states(const double x[]);  // finite values only
+    void get_derivatives(double dx[]) const;
+    void get_event_indicators(double z[]) const;
+    EventUpdate update_discrete_states();
+    bool landed() const { return outputs().landed; }
 
     // Values only, no pointers: restores in another process. Throws ModelError on bad input.
     void write(std::vector<char>& out) const;
@@ -74,6 +106,8 @@ private:
         double landing_time, landing_x, landing_y, landing_speed;
     };
     Outputs outputs() const;
+    State me_state() const;
+    State derivative() const;  // d/dt of the outputs' state; 0 once landed
     double& real_parameter(Var v);
     double real_parameter(Var v) const;
 
@@ -82,7 +116,18 @@ private:
     double time_ = 0.0;
     Vec3 wind_input_;                  // as set by the importer
     Vec3 wind_in_use_;                 // what the stepper's last step used
-    std::optional<FlightStepper> stepper_;
+    std::optional<FlightStepper> stepper_;  // co-simulation
+
+    // Model Exchange: the state the importer integrates, and the landing found at an event.
+    struct Continuous {
+        Dynamics dynamics;  // with the current wind inputs
+        State x;
+        bool landed;
+        double landing_time;
+        State landing;  // state at the contact event, before the velocity was set to 0
+    };
+    Interface interface_;
+    std::optional<Continuous> continuous_;
 };
 
 }  // namespace spinflight::fmu

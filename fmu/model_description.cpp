@@ -31,6 +31,7 @@ const char* causality_name(Causality c) {
         case Causality::parameter: return "parameter";
         case Causality::input: return "input";
         case Causality::output: return "output";
+        case Causality::local: return "local";
     }
     return "";
 }
@@ -90,15 +91,44 @@ std::uint64_t fnv1a(const std::string& text, std::uint64_t basis) {
     return h;
 }
 
+// The knowns an unknown depends on in continuous time (ModelStructure dependencies): states and
+// inputs. The state derivatives follow the structure of the core's Dynamics: der(position) is
+// the velocity; the acceleration depends on the velocity and the wind (not on the position).
+std::vector<Var> dependencies(Var v) {
+    switch (v) {
+        case Var::x: case Var::y: case Var::z: case Var::vx: case Var::vy: case Var::vz:
+            return {v};  // a continuous state itself
+        case Var::speed: return {Var::vx, Var::vy, Var::vz};
+        case Var::der_x: return {Var::vx};
+        case Var::der_y: return {Var::vy};
+        case Var::der_z: return {Var::vz};
+        case Var::der_vx: case Var::der_vy: case Var::der_vz:
+            return {Var::vx, Var::vy, Var::vz, Var::wind_x, Var::wind_y, Var::wind_z};
+        default: return {};  // discrete outputs change only at events
+    }
+}
+
+// 1-based indices of the variables, ascending.
+std::string index_list(const std::vector<Var>& vars) {
+    std::vector<unsigned> indices;
+    for (Var v : vars) indices.push_back(value_reference(v) + 1);
+    std::sort(indices.begin(), indices.end());
+    std::string out;
+    for (unsigned i : indices) out += (out.empty() ? "" : " ") + std::to_string(i);
+    return out;
+}
+
 // Everything the XML says about the variables, as one canonical text.
 std::string canonical_table(const std::vector<ResolvedVariable>& vars) {
     std::ostringstream out;
-    out << model_identifier << "\nfmi 2.0 co-simulation\n";
+    out << model_identifier << "\nfmi 2.0 co-simulation model-exchange\nevent indicators "
+        << event_indicator_count << "\n";
     for (const auto& v : vars) {
         out << v.row->name << '|' << v.value_reference << '|' << type_name(v.row->type) << '|'
             << causality_name(v.row->causality) << '|' << variability_name(v.row->variability)
             << '|' << v.row->unit << '|' << v.start << '|' << v.min << '|' << v.max << '|'
-            << v.row->description << '\n';
+            << v.row->description << '|' << v.row->derivative_of << '|'
+            << index_list(dependencies(static_cast<Var>(v.value_reference))) << '\n';
     }
     out << "aero_model:" << aero_stepanek << "=stepanek," << aero_constant << "=constant\n";
     return out.str();
@@ -121,7 +151,8 @@ std::vector<ResolvedVariable> resolved_variables() {
         const Variable& row = variables[i];
         ResolvedVariable v{&row, static_cast<unsigned>(i), "", "", ""};
         const std::string core = row.core;
-        if (row.causality != Causality::output && core.empty())
+        const bool computed = row.causality == Causality::output || row.causality == Causality::local;
+        if (!computed && core.empty())
             throw std::logic_error(std::string(row.name) + " sets no core parameter");
         if (core == "aero") {
             v.start = std::to_string(defaults.aero == AeroModel::stepanek ? aero_stepanek
@@ -165,11 +196,19 @@ std::string model_description_xml() {
       << "  modelName=\"" << model_identifier << "\"\n"
       << "  guid=\"" << model_guid() << "\"\n"
       << "  description=\"Flight of a spinning ball under gravity, drag and the Magnus force "
-         "(spinflight core, classic RK4 with ground contact located inside the step). After "
-         "contact the ball rests at the contact point.\"\n"
+         "(spinflight core). Co-simulation: classic RK4 with ground contact located inside the "
+         "step. Model Exchange: states x, y, z, vx, vy, vz; ground contact is the event "
+         "indicator z - contact height. After contact the ball rests at the contact point.\"\n"
       << "  generationTool=\"spinflight " << SPINFLIGHT_VERSION << "\"\n"
       << "  variableNamingConvention=\"flat\"\n"
-      << "  numberOfEventIndicators=\"0\">\n\n"
+      << "  numberOfEventIndicators=\"" << event_indicator_count << "\">\n\n"
+      << "  <ModelExchange\n"
+      << "    modelIdentifier=\"" << model_identifier << "\"\n"
+      << "    completedIntegratorStepNotNeeded=\"true\"\n"
+      << "    canGetAndSetFMUstate=\"true\"\n"
+      << "    canSerializeFMUstate=\"true\"\n"
+      << "    canNotUseMemoryManagementFunctions=\"true\"\n"
+      << "    providesDirectionalDerivative=\"false\"/>\n\n"
       << "  <CoSimulation\n"
       << "    modelIdentifier=\"" << model_identifier << "\"\n"
       << "    canHandleVariableCommunicationStepSize=\"true\"\n"
@@ -188,7 +227,7 @@ std::string model_description_xml() {
     x << "  <LogCategories>\n"
       << "    <Category name=\"logStatusError\" description=\"rejected values and calls\"/>\n"
       << "    <Category name=\"logStatusDiscard\" description=\"a flight that did not land\"/>\n"
-      << "    <Category name=\"logEvents\" description=\"ground contact\"/>\n"
+      << "    <Category name=\"logEvents\" description=\"ground contact, max_time\"/>\n"
       << "  </LogCategories>\n\n";
 
     x << "  <DefaultExperiment startTime=\"0\" stopTime=\"2\" stepSize=\"0.001\"/>\n\n";
@@ -200,7 +239,8 @@ std::string model_description_xml() {
           << "    <ScalarVariable name=\"" << row.name << "\" valueReference=\""
           << v.value_reference << "\" causality=\"" << causality_name(row.causality)
           << "\" variability=\"" << variability_name(row.variability) << "\"";
-        if (row.causality == Causality::output) x << " initial=\"calculated\"";
+        if (row.causality == Causality::output || row.causality == Causality::local)
+            x << " initial=\"calculated\"";
         x << "\n      description=\"" << xml_escape(row.description) << "\">\n      <"
           << type_name(row.type);
         const std::string unit = row.unit;
@@ -211,18 +251,25 @@ std::string model_description_xml() {
         if (!v.min.empty()) x << " min=\"" << v.min << "\"";
         if (!v.max.empty()) x << " max=\"" << v.max << "\"";
         if (!v.start.empty()) x << " start=\"" << v.start << "\"";
+        if (row.derivative_of != no_state) x << " derivative=\"" << row.derivative_of + 1 << "\"";
         x << "/>\n    </ScalarVariable>\n";
     }
     x << "  </ModelVariables>\n\n";
 
+    // No output depends directly on an input (the wind acts through the integration); in Model
+    // Exchange x ... vz are the continuous states themselves and speed depends on vx, vy, vz.
     x << "  <ModelStructure>\n    <Outputs>\n";
-    // Outputs depend on the inputs only through the integration, not directly.
     for (const auto& v : vars)
         if (v.row->causality == Causality::output)
-            x << "      <Unknown index=\"" << v.value_reference + 1 << "\" dependencies=\"\"/>\n";
-    x << "    </Outputs>\n    <InitialUnknowns>\n";
+            x << "      <Unknown index=\"" << v.value_reference + 1 << "\" dependencies=\""
+              << index_list(dependencies(static_cast<Var>(v.value_reference))) << "\"/>\n";
+    x << "    </Outputs>\n    <Derivatives>\n";
+    for (Var d : state_derivatives)
+        x << "      <Unknown index=\"" << value_reference(d) + 1 << "\" dependencies=\""
+          << index_list(dependencies(d)) << "\"/>\n";
+    x << "    </Derivatives>\n    <InitialUnknowns>\n";
     for (const auto& v : vars)
-        if (v.row->causality == Causality::output)
+        if (v.row->causality == Causality::output || v.row->causality == Causality::local)
             x << "      <Unknown index=\"" << v.value_reference + 1 << "\"/>\n";
     x << "    </InitialUnknowns>\n  </ModelStructure>\n\n"
       << "</fmiModelDescription>\n";

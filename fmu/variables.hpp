@@ -1,6 +1,11 @@
 // The FMU's variables: the one table from which the value references (the enumerators of `Var`),
 // the modelDescription.xml and the GUID are all generated. Append new rows at the end so that
 // value references of existing variables stay the same.
+//
+// Model Exchange: the continuous states are the outputs x, y, z, vx, vy, vz (in that order, the
+// order of the core's State); the D rows are their derivatives der(x) ... der(vz), from the
+// core's Dynamics. The one event indicator is z - (contact height): d/2 with surface contact, 0
+// with centre contact; its crossing from + to - is the ground contact.
 #pragma once
 
 #include <cstddef>
@@ -8,14 +13,16 @@
 namespace spinflight::fmu {
 
 enum class Type { real, integer, boolean };
-enum class Causality { parameter, input, output };
+enum class Causality { parameter, input, output, local };
 enum class Variability { fixed, continuous, discrete };
 
-// X(name, type, causality, variability, core, unit, description)
+// X(name, type, causality, variability, core, unit, description): a variable
+// D(state, unit, description): the derivative der(state) of a continuous state (a Real local,
+//   enumerator der_<state>)
 //   core: the core parameter (cpp/include/spinflight/parameters.hpp) the variable sets; its range
 //         and the `paper` preset's value become min/max and start. Empty for outputs.
 //   unit: checked against the core's unit of that parameter when the XML is generated.
-#define SPINFLIGHT_FMU_VARIABLES(X)                                                                \
+#define SPINFLIGHT_FMU_VARIABLES(X, D)                                                             \
     X(mass, real, parameter, fixed, "mass", "kg", "mass of the ball (> 0)")                        \
     X(diameter, real, parameter, fixed, "diameter", "m", "diameter of the ball (> 0)")             \
     X(air_density, real, parameter, fixed, "density", "kg/m3", "air density (0 is a vacuum)")      \
@@ -48,12 +55,14 @@ enum class Variability { fixed, continuous, discrete };
       "true: the ball lands when its surface touches the ground (centre at d/2); false: when its " \
       "centre reaches z = 0")                                                                      \
     X(solver_step, real, parameter, fixed, "step", "s",                                            \
-      "RK4 step; the grid is anchored at the start time and independent of the communication "     \
-      "steps")                                                                                     \
+      "co-simulation: RK4 step; the grid is anchored at the start time and independent of the "    \
+      "communication steps (Model Exchange: unused, the importer integrates)")                     \
     X(max_time, real, parameter, fixed, "max_time", "s",                                           \
-      "longest flight; a ball still in the air then ends the simulation (fmi2Discard)")            \
+      "longest flight; a ball still in the air then ends the simulation (co-simulation: "          \
+      "fmi2Discard; Model Exchange: a time event that asks to terminate)")                         \
     X(wind_x, real, input, continuous, "wind_x", "m/s",                                            \
-      "wind velocity, downrange; each solver step uses the value held at its start")               \
+      "wind velocity, downrange; co-simulation: each solver step uses the value held at its "      \
+      "start; Model Exchange: the derivatives use the current value")                              \
     X(wind_y, real, input, continuous, "wind_y", "m/s", "wind velocity, lateral (to the left)")    \
     X(wind_z, real, input, continuous, "wind_z", "m/s", "wind velocity, vertical")                 \
     X(x, real, output, continuous, "", "m", "position of the ball's centre, downrange")            \
@@ -64,38 +73,55 @@ enum class Variability { fixed, continuous, discrete };
     X(vz, real, output, continuous, "", "m/s", "velocity, vertical (0 once landed)")               \
     X(speed, real, output, continuous, "", "m/s", "ground speed |v| (0 once landed)")              \
     X(landed, boolean, output, discrete, "", "1",                                                  \
-      "true from the located ground contact on; the ball then rests at the contact point")         \
+      "true from the located ground contact on; the ball then rests at the contact point (Model "  \
+      "Exchange: set at the event where the indicator z - contact height has reached or crossed "  \
+      "zero; the velocity states become 0 and all derivatives stay 0)")                            \
     X(landing_time, real, output, discrete, "", "s", "time of ground contact (0 until landed)")    \
     X(landing_x, real, output, discrete, "", "m", "x of the ground contact (0 until landed)")      \
     X(landing_y, real, output, discrete, "", "m", "y of the ground contact (0 until landed)")      \
     X(landing_speed, real, output, discrete, "", "m/s",                                            \
-      "speed at ground contact (0 until landed)")
+      "speed at ground contact (0 until landed)")                                                  \
+    D(x, "m/s", "d/dt of x: vx (0 once landed)")                                                   \
+    D(y, "m/s", "d/dt of y: vy (0 once landed)")                                                   \
+    D(z, "m/s", "d/dt of z: vz (0 once landed)")                                                   \
+    D(vx, "m/s2", "acceleration, downrange: gravity, drag and Magnus force (0 once landed)")      \
+    D(vy, "m/s2", "acceleration, lateral (0 once landed)")                                         \
+    D(vz, "m/s2", "acceleration, vertical (0 once landed)")
 
 // The value reference of a variable is its position in the table.
 enum class Var : unsigned {
 #define SPINFLIGHT_FMU_ENUMERATOR(name, type, causality, variability, core, unit, description) name,
-    SPINFLIGHT_FMU_VARIABLES(SPINFLIGHT_FMU_ENUMERATOR)
+#define SPINFLIGHT_FMU_DER_ENUMERATOR(state, unit, description) der_##state,
+    SPINFLIGHT_FMU_VARIABLES(SPINFLIGHT_FMU_ENUMERATOR, SPINFLIGHT_FMU_DER_ENUMERATOR)
 #undef SPINFLIGHT_FMU_ENUMERATOR
+#undef SPINFLIGHT_FMU_DER_ENUMERATOR
         count
 };
 
 constexpr std::size_t variable_count = static_cast<std::size_t>(Var::count);
+constexpr unsigned no_state = ~0u;
 
 struct Variable {
     const char* name;
     Type type;
     Causality causality;
     Variability variability;
-    const char* core;  // core parameter name, "" for outputs
+    const char* core;  // core parameter name, "" for outputs and locals
     const char* unit;
     const char* description;
+    unsigned derivative_of;  // value reference of the state, for a derivative; else no_state
 };
 
 constexpr Variable variables[variable_count] = {
 #define SPINFLIGHT_FMU_ROW(name, type, causality, variability, core, unit, description) \
-    {#name, Type::type, Causality::causality, Variability::variability, core, unit, description},
-    SPINFLIGHT_FMU_VARIABLES(SPINFLIGHT_FMU_ROW)
+    {#name, Type::type, Causality::causality, Variability::variability, core, unit, description,  \
+     no_state},
+#define SPINFLIGHT_FMU_DER_ROW(state, unit, description)                                         \
+    {"der(" #state ")", Type::real, Causality::local, Variability::continuous, "", unit,        \
+     description, static_cast<unsigned>(Var::state)},
+    SPINFLIGHT_FMU_VARIABLES(SPINFLIGHT_FMU_ROW, SPINFLIGHT_FMU_DER_ROW)
 #undef SPINFLIGHT_FMU_ROW
+#undef SPINFLIGHT_FMU_DER_ROW
 };
 
 constexpr const Variable& variable(Var v) { return variables[static_cast<std::size_t>(v)]; }
@@ -106,5 +132,25 @@ constexpr int aero_stepanek = 1;
 constexpr int aero_constant = 2;
 
 constexpr const char* model_identifier = "spinflight";
+
+// Model Exchange: the continuous states in the order of the core's State, their derivatives, and
+// the number of event indicators.
+constexpr Var continuous_states[] = {Var::x, Var::y, Var::z, Var::vx, Var::vy, Var::vz};
+constexpr Var state_derivatives[] = {Var::der_x,  Var::der_y,  Var::der_z,
+                                     Var::der_vx, Var::der_vy, Var::der_vz};
+constexpr std::size_t state_count = sizeof continuous_states / sizeof continuous_states[0];
+constexpr std::size_t event_indicator_count = 1;
+
+// The table and the two lists agree: der_<s> is the derivative of s, in state order.
+constexpr bool derivatives_match_states() {
+    for (std::size_t i = 0; i < state_count; ++i)
+        if (variable(state_derivatives[i]).derivative_of != value_reference(continuous_states[i]))
+            return false;
+    for (std::size_t i = 0; i < variable_count; ++i)
+        if ((variables[i].derivative_of != no_state) != (variables[i].causality == Causality::local))
+            return false;
+    return state_count == sizeof state_derivatives / sizeof state_derivatives[0];
+}
+static_assert(derivatives_match_states(), "fmu/variables.hpp: derivatives and states disagree");
 
 }  // namespace spinflight::fmu

@@ -2,8 +2,9 @@
 
     python fmu_fuzz.py BINARY.so GUID SEED CALLS
 
-Calls every fmi2 function in random order with random (also NaN, infinite, null, out-of-range)
-arguments on a few instances, then frees everything. The process must end normally: any return
+Calls every fmi2 function (co-simulation and Model Exchange) in random order with random (also
+NaN, infinite, null, out-of-range) arguments on a few instances of either interface, then frees
+everything. The process must end normally: any return
 status is fine, a crash is not. Pointers passed are always NULL or ones the FMU returned.
 """
 
@@ -20,6 +21,12 @@ LOGGER = C.CFUNCTYPE(None, C.c_void_p, C.c_char_p, C.c_int, C.c_char_p, C.c_char
 ALLOC = C.CFUNCTYPE(C.c_void_p, C.c_size_t, C.c_size_t)
 FREE = C.CFUNCTYPE(None, C.c_void_p)
 STEP_FINISHED = C.CFUNCTYPE(None, C.c_void_p, C.c_int)
+
+
+class EventInfo(C.Structure):
+    _fields_ = [("newDiscreteStatesNeeded", BOOL), ("terminateSimulation", BOOL),
+                ("nominalsOfContinuousStatesChanged", BOOL), ("valuesOfContinuousStatesChanged", BOOL),
+                ("nextEventTimeDefined", BOOL), ("nextEventTime", REAL)]
 
 
 class Callbacks(C.Structure):
@@ -46,14 +53,16 @@ def main(so: str, guid: str, seed: int, calls: int) -> None:
     instances: list[int] = []
     states: list[C.c_void_p] = []
     times: dict[int, float] = {}
+    model_exchange: dict[int, bool] = {}
     steps_done = 0
+    me_done = 0  # successful Model Exchange calls
 
     def real() -> float:
         return rng.choice([0.0, -1.0, 1e-3, 0.01, 0.5, 26.0, 3200.0, 1e300, -1e300, math.nan, math.inf,
                            -math.inf, rng.uniform(-100, 100)])
 
     def vr_array(n: int):
-        return (VR * n)(*[rng.choice([rng.randrange(0, 40), rng.randrange(0, 2**32)]) for _ in range(n)])
+        return (VR * n)(*[rng.choice([rng.randrange(0, 48), rng.randrange(0, 2**32)]) for _ in range(n)])
 
     def inst() -> int | None:
         if instances and rng.random() < 0.95:
@@ -69,16 +78,18 @@ def main(so: str, guid: str, seed: int, calls: int) -> None:
         return None if rng.random() < 0.05 else array
 
     for _ in range(calls):
-        op = rng.randrange(24)
+        op = rng.randrange(34)
         c = inst()
         n = rng.randrange(0, 5)
         if op == 0 and len(instances) < 4:
             g = guid.encode() if rng.random() < 0.9 else b"{wrong}"
             cb = C.byref(callbacks) if rng.random() < 0.95 else None
-            h = lib.fmi2Instantiate(b"fuzz", rng.choice([1, 1, 1, 0, 7]), g, b"", cb, 0, rng.randrange(2))
+            kind = rng.choice([1, 1, 0, 0, 7])
+            h = lib.fmi2Instantiate(b"fuzz", kind, g, b"", cb, 0, rng.randrange(2))
             if h:
                 instances.append(h)
                 times[h] = 0.0
+                model_exchange[h] = kind == 0
         elif op == 1 and instances and rng.random() < 0.2:
             h = instances.pop(rng.randrange(len(instances)))
             lib.fmi2FreeInstance(C.c_void_p(h))
@@ -156,12 +167,38 @@ def main(so: str, guid: str, seed: int, calls: int) -> None:
             lib.fmi2GetBooleanStatus(C.c_void_p(c), rng.randrange(4), C.byref(value) if rng.random() < 0.9 else None)
         elif op == 21:
             lib.fmi2CancelStep(C.c_void_p(c))
-        elif op >= 22 and c is not None:
-            # A proper start, so that the random calls also reach a running flight.
+        elif op == 22:
+            lib.fmi2EnterEventMode(C.c_void_p(c))
+        elif op == 23:
+            info = EventInfo()
+            me_done += lib.fmi2NewDiscreteStates(C.c_void_p(c), C.byref(info) if rng.random() < 0.95 else None) == 0
+        elif op == 24:
+            lib.fmi2EnterContinuousTimeMode(C.c_void_p(c))
+        elif op == 25:
+            a, b = BOOL(0), BOOL(0)
+            lib.fmi2CompletedIntegratorStep(C.c_void_p(c), rng.randrange(2), C.byref(a) if rng.random() < 0.95 else None,
+                                            C.byref(b))
+        elif op == 26:
+            lib.fmi2SetTime(C.c_void_p(c), REAL(rng.choice([times.get(c, 0.0) + 0.01, real()])))
+        elif op == 27:
+            k = rng.choice([6, 6, 6, n, 7])
+            values = [rng.choice([0.0, 1.0, 0.03, -0.01, 20.0, real()]) for _ in range(k)]
+            me_done += lib.fmi2SetContinuousStates(C.c_void_p(c), maybe_null((REAL * k)(*values)), C.c_size_t(k)) == 0
+        elif op == 28:
+            k = rng.choice([6, 6, 1, n])
+            function = rng.choice(["fmi2GetDerivatives", "fmi2GetEventIndicators", "fmi2GetContinuousStates",
+                                   "fmi2GetNominalsOfContinuousStates"])
+            me_done += getattr(lib, function)(C.c_void_p(c), maybe_null((REAL * max(k, 1))()), C.c_size_t(k)) == 0
+        elif op >= 29 and c is not None:
+            # A proper start, so that the random calls also reach a running flight (and, for a
+            # Model Exchange instance, continuous-time mode).
             lib.fmi2Reset(C.c_void_p(c))
             lib.fmi2SetupExperiment(C.c_void_p(c), 0, REAL(0.0), REAL(0.0), 0, REAL(0.0))
             lib.fmi2EnterInitializationMode(C.c_void_p(c))
             lib.fmi2ExitInitializationMode(C.c_void_p(c))
+            info = EventInfo()
+            if model_exchange.get(c) and lib.fmi2NewDiscreteStates(C.c_void_p(c), C.byref(info)) == 0:
+                lib.fmi2EnterContinuousTimeMode(C.c_void_p(c))
             times[c] = 0.0
 
     while states:
@@ -170,7 +207,8 @@ def main(so: str, guid: str, seed: int, calls: int) -> None:
             lib.fmi2FreeFMUstate(C.c_void_p(instances[0]), C.byref(s))
     for h in instances:
         lib.fmi2FreeInstance(C.c_void_p(h))
-    print(f"fuzz done: {calls} calls, {steps_done} successful steps, {len(messages)} messages")
+    print(f"fuzz done: {calls} calls, {steps_done} successful steps, {me_done} successful Model Exchange calls, "
+          f"{len(messages)} messages")
 
 
 if __name__ == "__main__":

@@ -222,8 +222,11 @@ def test_instantiate_checks_callbacks_type_and_guid(unzipped, model_description)
     assert lib.fmi2Instantiate(b"a", 1, guid, b"", ctypes.addressof(no_logger), 0, 0) is None
     log = Log()
     cb = ctypes.addressof(log.callbacks)
-    assert lib.fmi2Instantiate(b"a", 0, guid, b"", cb, 0, 0) is None  # Model Exchange
-    assert "co-simulation FMU" in log.last
+    assert lib.fmi2Instantiate(b"a", 7, guid, b"", cb, 0, 0) is None  # neither interface
+    assert "fmuType = 7 is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)" in log.last
+    me = lib.fmi2Instantiate(b"a", 0, guid, b"", cb, 0, 0)  # Model Exchange, same binary
+    assert me
+    lib.fmi2FreeInstance(me)
     assert lib.fmi2Instantiate(b"a", 1, b"{not-the-guid}", b"", cb, 0, 0) is None
     assert "does not match" in log.last
     assert lib.fmi2Instantiate(b"a", 1, None, b"", cb, 0, 0) is None
@@ -283,13 +286,17 @@ fmu, so, guid = sys.argv[1:4]
 r = fmpy.simulate_fmu(fmu, stop_time=1.2, output_interval=0.0037, start_values={{"launch_angle": 12.0}},
                       input=None, output=["x", "z", "landing_x"])
 print("landing_x", repr(float(r["landing_x"][-1])))
+r = fmpy.simulate_fmu(fmu, fmi_type="ModelExchange", relative_tolerance=1e-10, stop_time=1.2, output_interval=0.01,
+                      start_values={{"launch_angle": 12.0}}, output=["x", "z", "landing_x"])
+print("me_landing_x", repr(float(r["landing_x"][-1])))
 fmu_fuzz.main(so, guid, 7, 3000)
 """
 
 
 @pytest.mark.slow
 def test_valgrind_memcheck_reports_no_errors_in_the_fmu(fmu_file, unzipped, model_description, tmp_path):
-    """A full fmpy simulation (and random calls) under memcheck: no error has a frame in the FMU."""
+    """Full fmpy simulations, co-simulation and Model Exchange (and random calls) under memcheck:
+    no error has a frame in the FMU."""
     valgrind = shutil.which("valgrind")
     if valgrind is None:
         pytest.skip("valgrind is not installed")
@@ -306,8 +313,11 @@ def test_valgrind_memcheck_reports_no_errors_in_the_fmu(fmu_file, unzipped, mode
     )
     assert out.returncode == 0, out.stderr[-3000:]
     native = spinflight.simulate(method="rk4", angle=12.0)
-    landing_x = float(out.stdout.split("landing_x")[1].split()[0])
-    assert abs(landing_x - native.landing.x) <= 1e-9
+    printed = dict(line.split(" ", 1) for line in out.stdout.splitlines() if line.startswith(("landing_x", "me_")))
+    assert abs(float(printed["landing_x"]) - native.landing.x) <= 1e-9
+    me_landing_x = float(printed["me_landing_x"])
+    adaptive = spinflight.simulate(method="adaptive", angle=12.0, rtol=1e-12, atol=1e-12)
+    assert abs(me_landing_x - adaptive.landing.x) <= 3e-8  # CVode at rtol 1e-10 (test_fmu_model_exchange)
     assert "fuzz done" in out.stdout
     # The interpreter and numpy have their own (suppressed or unrelated) reports; none may
     # involve the FMU's code.

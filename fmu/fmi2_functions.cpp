@@ -1,6 +1,7 @@
-// FMI 2.0 co-simulation interface of spinflight: the instance, the call-sequence checks of the
-// FMI 2.0 state machine (section 4.2.4 of the standard), logging and the FMU state. The model
-// itself is in model.cpp; nothing here knows about physics.
+// FMI 2.0 interface of spinflight, co-simulation and Model Exchange in one binary: the instance,
+// the call-sequence checks of the FMI 2.0 state machines (sections 3.2.3 and 4.2.4 of the
+// standard), logging and the FMU state. The model itself is in model.cpp; nothing here knows
+// about physics.
 //
 // No globals: every value lives in the instance or in an FMU state object. No exception leaves
 // an fmi2 function; every failure is an fmi2Error with a logged message.
@@ -21,14 +22,17 @@
 namespace {
 
 using spinflight::fmu::Causality;
+using spinflight::fmu::Interface;
 using spinflight::fmu::Model;
 using spinflight::fmu::ModelError;
 using spinflight::fmu::Type;
 using spinflight::fmu::Var;
 using spinflight::fmu::Variable;
 
-// States of the FMI 2.0 co-simulation state machine, as bits so that a call lists where it is
-// allowed. A step never stays in progress (no asynchronous steps), so that state is absent.
+// States of the FMI 2.0 state machines (co-simulation and Model Exchange), as bits so that a call
+// lists where it is allowed. A step never stays in progress (no asynchronous steps), so that state
+// is absent. Instantiated, InitializationMode, Terminated, Error and Fatal are common to both;
+// the step states are co-simulation's, EventMode and ContinuousTimeMode Model Exchange's.
 enum FmiState : unsigned {
     instantiated = 1u << 0,
     initialization_mode = 1u << 1,
@@ -38,6 +42,8 @@ enum FmiState : unsigned {
     terminated = 1u << 5,
     error = 1u << 6,
     fatal = 1u << 7,
+    event_mode = 1u << 8,
+    continuous_time_mode = 1u << 9,
 };
 
 const char* state_name(unsigned s) {
@@ -50,16 +56,31 @@ const char* state_name(unsigned s) {
         case terminated: return "Terminated";
         case error: return "Error";
         case fatal: return "Fatal";
+        case event_mode: return "EventMode";
+        case continuous_time_mode: return "ContinuousTimeMode";
     }
     return "unknown";
 }
 
-// Where each group of calls is allowed (FMI 2.0, table in section 4.2.4).
+// Where each group of calls is allowed (FMI 2.0, tables in sections 3.2.3 and 4.2.4).
 constexpr unsigned any_but_fatal = instantiated | initialization_mode | step_complete |
-                                   step_failed | step_canceled | terminated | error;
+                                   step_failed | step_canceled | terminated | error | event_mode |
+                                   continuous_time_mode;
 constexpr unsigned may_get = initialization_mode | step_complete | step_failed | step_canceled |
-                             terminated | error;
-constexpr unsigned may_set = instantiated | initialization_mode | step_complete;
+                             terminated | error | event_mode | continuous_time_mode;
+// Reals (the wind inputs) may be set in continuous time; Integers and Booleans only at events.
+constexpr unsigned may_set = instantiated | initialization_mode | step_complete | event_mode |
+                             continuous_time_mode;
+constexpr unsigned may_set_discrete = instantiated | initialization_mode | step_complete |
+                                      event_mode;
+constexpr unsigned running = step_complete | step_failed | step_canceled | terminated | error |
+                             event_mode | continuous_time_mode;
+// Model Exchange only.
+constexpr unsigned may_get_states = initialization_mode | event_mode | continuous_time_mode |
+                                    terminated | error;
+constexpr unsigned may_get_derivatives = event_mode | continuous_time_mode | terminated | error;
+constexpr unsigned may_get_nominals = instantiated | event_mode | continuous_time_mode |
+                                      terminated | error;
 constexpr unsigned may_query_status = step_complete | step_failed | terminated;
 constexpr unsigned may_get_output_derivatives =
     step_complete | step_failed | step_canceled | terminated | error;
@@ -76,6 +97,7 @@ struct Instance {
     bool logging_on = false;
     bool log_errors = true, log_discards = true, log_events = true;  // categories
     unsigned state = instantiated;
+    Interface interface = Interface::co_simulation;
     Model model;
 };
 
@@ -110,12 +132,22 @@ Instance* as_instance(fmi2Component c) {
     return inst;
 }
 
-// Run the body of an fmi2 call if the call is allowed in the instance's state; turn every
-// failure into fmi2Error with a message and the Error state.
+// Run the body of an fmi2 call if the call is allowed in the instance's state (and, for the
+// Model Exchange functions, by its interface); turn every failure into fmi2Error with a message
+// and the Error state.
 template <class Body>
-fmi2Status guarded(fmi2Component c, const char* function, unsigned allowed, Body&& body) {
+fmi2Status guarded(fmi2Component c, const char* function, unsigned allowed, Body&& body,
+                   bool model_exchange_only = false) {
     Instance* inst = as_instance(c);
     if (!inst) return fmi2Error;
+    if (model_exchange_only && inst->interface != Interface::model_exchange) {
+        log(*inst, fmi2Error, "logStatusError",
+            std::string(function) +
+                ": illegal call sequence: a Model Exchange function called on a co-simulation "
+                "instance");
+        if (inst->state != fatal) inst->state = error;
+        return fmi2Error;
+    }
     if (!(inst->state & allowed)) {
         log(*inst, fmi2Error, "logStatusError",
             std::string(function) + ": illegal call sequence: not allowed in state " +
@@ -161,12 +193,23 @@ void check_arrays(size_t n, const void* vr, const void* values) {
     if (n > 0 && (!vr || !values)) throw ModelError("null value-reference or value array");
 }
 
+// Model Exchange arrays: exactly the FMU's number of states or event indicators.
+void check_count(const char* what, size_t n, size_t expected, const void* array) {
+    if (n != expected)
+        throw ModelError(std::string(what) + ": " + std::to_string(n) + " values, spinflight has " +
+                         std::to_string(expected));
+    if (!array) throw ModelError(std::string(what) + ": null array");
+}
+
 // Whether this variable may be set in the instance's state (FMI 2.0 causality rules).
 void check_settable(const Instance& inst, Var v) {
     const Variable& row = spinflight::fmu::variable(v);
     if (row.causality == Causality::output)
         throw ModelError(std::string(row.name) + " is an output and cannot be set");
-    if (row.causality == Causality::parameter && inst.state == step_complete)
+    if (row.causality == Causality::local)
+        throw ModelError(std::string(row.name) + " is a state derivative and cannot be set");
+    if (row.causality == Causality::parameter &&
+        (inst.state & (step_complete | event_mode | continuous_time_mode)))
         throw ModelError(std::string(row.name) +
                          " is a fixed parameter: set it before fmi2ExitInitializationMode");
 }
@@ -174,7 +217,8 @@ void check_settable(const Instance& inst, Var v) {
 template <class Setter>
 fmi2Status set_values(fmi2Component c, const char* function, const fmi2ValueReference vr[],
                       size_t nvr, const void* values, Type type, Setter&& set) {
-    return guarded(c, function, may_set, [&](Instance& inst) {
+    const unsigned allowed = type == Type::real ? may_set : may_set_discrete;
+    return guarded(c, function, allowed, [&](Instance& inst) {
         check_arrays(nvr, vr, values);
         for (size_t i = 0; i < nvr; ++i) {
             const Var v = variable_of(vr[i], type);
@@ -214,9 +258,14 @@ Restored deserialize(const char* data, size_t size) {
     std::size_t offset = r.offset();
     Model model = Model::read(data, size, offset);
     if (offset != size) throw ModelError("the serialised FMU state has trailing bytes");
-    const bool running = state & (step_complete | step_failed | step_canceled | terminated | error);
+    const bool is_running = state & running;
     const bool before = state & (instantiated | initialization_mode);
-    if (!(running || before) || (state & (state - 1)) != 0 || running != model.initialized())
+    const bool me = model.interface() == Interface::model_exchange;
+    const bool wrong_interface =
+        (me && (state & (step_complete | step_failed | step_canceled))) ||
+        (!me && (state & (event_mode | continuous_time_mode)));
+    if (!(is_running || before) || (state & (state - 1)) != 0 ||
+        is_running != model.initialized() || wrong_interface)
         throw ModelError("the serialised FMU state has an inconsistent instance state");
     return {state, std::move(model)};
 }
@@ -270,14 +319,18 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     };
     try {
         if (!instanceName || !*instanceName) return refuse("instanceName must be a non-empty string");
-        if (fmuType != fmi2CoSimulation)
-            return refuse("spinflight is a co-simulation FMU; Model Exchange is not provided");
+        if (fmuType != fmi2CoSimulation && fmuType != fmi2ModelExchange)
+            return refuse("fmuType = " + std::to_string(static_cast<int>(fmuType)) +
+                          " is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)");
         const std::string guid = spinflight::fmu::model_guid();
         if (!fmuGUID || guid != fmuGUID)
             return refuse("GUID " + std::string(fmuGUID ? fmuGUID : "(null)") +
                           " does not match this binary's " + guid +
                           ": the modelDescription.xml belongs to a different build");
         auto* inst = new Instance();
+        inst->interface = fmuType == fmi2ModelExchange ? Interface::model_exchange
+                                                       : Interface::co_simulation;
+        inst->model = Model(inst->interface);
         inst->name = instanceName;
         inst->callbacks = *functions;
         inst->logging_on = loggingOn != fmi2False;
@@ -320,13 +373,15 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     return guarded(c, "fmi2ExitInitializationMode", initialization_mode, [](Instance& inst) {
         inst.model.initialize();
-        inst.state = step_complete;
+        // Model Exchange continues with the initial event iteration.
+        inst.state = inst.interface == Interface::model_exchange ? event_mode : step_complete;
         return fmi2OK;
     });
 }
 
 fmi2Status fmi2Terminate(fmi2Component c) {
-    return guarded(c, "fmi2Terminate", step_complete | step_failed, [](Instance& inst) {
+    constexpr unsigned allowed = step_complete | step_failed | event_mode | continuous_time_mode;
+    return guarded(c, "fmi2Terminate", allowed, [](Instance& inst) {
         inst.state = terminated;
         return fmi2OK;
     });
@@ -334,7 +389,7 @@ fmi2Status fmi2Terminate(fmi2Component c) {
 
 fmi2Status fmi2Reset(fmi2Component c) {
     return guarded(c, "fmi2Reset", any_but_fatal, [](Instance& inst) {
-        inst.model = Model();
+        inst.model = Model(inst.interface);
         inst.state = instantiated;
         return fmi2OK;
     });
@@ -426,6 +481,10 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
     return guarded(c, "fmi2SetFMUstate", any_but_fatal, [&](Instance& inst) {
         const Snapshot* snap = as_snapshot(FMUstate);
         Restored r = deserialize(snap->bytes.data(), snap->bytes.size());
+        if (r.model.interface() != inst.interface)
+            throw ModelError(inst.interface == Interface::model_exchange
+                                 ? "the FMU state is from a co-simulation instance; this one is Model Exchange"
+                                 : "the FMU state is from a Model Exchange instance; this one is co-simulation");
         inst.model = std::move(r.model);
         inst.state = r.state;
         return fmi2OK;
@@ -563,6 +622,134 @@ fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind, fmi2String
         if (!value) throw ModelError("null value pointer");
         return fmi2Discard;
     });
+}
+
+// ---- Model Exchange ------------------------------------------------------------------------
+
+fmi2Status fmi2EnterEventMode(fmi2Component c) {
+    return guarded(
+        c, "fmi2EnterEventMode", event_mode | continuous_time_mode,
+        [](Instance& inst) {
+            inst.state = event_mode;
+            return fmi2OK;
+        },
+        true);
+}
+
+fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo* eventInfo) {
+    return guarded(
+        c, "fmi2NewDiscreteStates", event_mode,
+        [&](Instance& inst) {
+            if (!eventInfo) throw ModelError("null eventInfo pointer");
+            const spinflight::fmu::EventUpdate u = inst.model.update_discrete_states();
+            eventInfo->newDiscreteStatesNeeded = fmi2False;
+            eventInfo->terminateSimulation = u.terminate ? fmi2True : fmi2False;
+            eventInfo->nominalsOfContinuousStatesChanged = fmi2False;
+            eventInfo->valuesOfContinuousStatesChanged = u.states_changed ? fmi2True : fmi2False;
+            eventInfo->nextEventTimeDefined = u.next_time_defined ? fmi2True : fmi2False;
+            eventInfo->nextEventTime = u.next_time;
+            if (u.landed_now)
+                log(inst, fmi2OK, "logEvents", "ground contact: " + inst.model.describe_end());
+            if (u.terminate)
+                log(inst, fmi2Warning, "logEvents",
+                    "fmi2NewDiscreteStates: " + inst.model.describe_end() + "; terminating");
+            return fmi2OK;
+        },
+        true);
+}
+
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
+    return guarded(
+        c, "fmi2EnterContinuousTimeMode", event_mode,
+        [](Instance& inst) {
+            inst.state = continuous_time_mode;
+            return fmi2OK;
+        },
+        true);
+}
+
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean /*noSetFMUStatePriorToCurrentPoint*/,
+                                       fmi2Boolean* enterEventMode, fmi2Boolean* terminateSimulation) {
+    return guarded(
+        c, "fmi2CompletedIntegratorStep", continuous_time_mode,
+        [&](Instance& inst) {
+            if (!enterEventMode || !terminateSimulation) throw ModelError("null result pointer");
+            // The event indicator locates the contact; an integrator that stepped below the
+            // ground without noticing is asked for an event all the same.
+            double z = 0.0;
+            inst.model.get_event_indicators(&z);
+            *enterEventMode = !inst.model.landed() && z < 0.0 ? fmi2True : fmi2False;
+            *terminateSimulation = fmi2False;
+            return fmi2OK;
+        },
+        true);
+}
+
+fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
+    return guarded(
+        c, "fmi2SetTime", event_mode | continuous_time_mode,
+        [&](Instance& inst) {
+            inst.model.set_time(time);
+            return fmi2OK;
+        },
+        true);
+}
+
+fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
+    return guarded(
+        c, "fmi2SetContinuousStates", continuous_time_mode,
+        [&](Instance& inst) {
+            check_count("continuous states", nx, spinflight::fmu::state_count, x);
+            inst.model.set_states(x);
+            return fmi2OK;
+        },
+        true);
+}
+
+fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx) {
+    return guarded(
+        c, "fmi2GetDerivatives", may_get_derivatives,
+        [&](Instance& inst) {
+            check_count("derivatives", nx, spinflight::fmu::state_count, derivatives);
+            inst.model.get_derivatives(derivatives);
+            return fmi2OK;
+        },
+        true);
+}
+
+fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni) {
+    return guarded(
+        c, "fmi2GetEventIndicators", may_get_states,
+        [&](Instance& inst) {
+            check_count("event indicators", ni, spinflight::fmu::event_indicator_count,
+                        eventIndicators);
+            inst.model.get_event_indicators(eventIndicators);
+            return fmi2OK;
+        },
+        true);
+}
+
+fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
+    return guarded(
+        c, "fmi2GetContinuousStates", may_get_states,
+        [&](Instance& inst) {
+            check_count("continuous states", nx, spinflight::fmu::state_count, x);
+            inst.model.get_states(x);
+            return fmi2OK;
+        },
+        true);
+}
+
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
+    return guarded(
+        c, "fmi2GetNominalsOfContinuousStates", may_get_nominals,
+        [&](Instance&) {
+            check_count("nominals", nx, spinflight::fmu::state_count, x_nominal);
+            // No nominal attributes are declared: the FMI default, 1 (m and m/s).
+            for (size_t i = 0; i < nx; ++i) x_nominal[i] = 1.0;
+            return fmi2OK;
+        },
+        true);
 }
 
 }  // extern "C"
