@@ -93,7 +93,7 @@ bool FlightStepper::try_step(double& t1, State& y1) {
         y1 = rk4_step([this](const State& y) { return rhs(y); }, st_.y, st_.h_last);
         return true;
     }
-    return scenario_.method == Method::adaptive ? try_dop853(t0, t1, y1) : try_dopri5(t0, t1, y1);
+    return try_adaptive(t0, t1, y1);
 }
 
 namespace {
@@ -106,8 +106,13 @@ double step_factor(double err, double order, double shrink, double grow) {
 
 }  // namespace
 
-bool FlightStepper::try_dop853(double t0, double& t1, State& y1) {
+bool FlightStepper::try_adaptive(double t0, double& t1, State& y1) {
     constexpr double eps = std::numeric_limits<double>::epsilon();
+    const bool dop = scenario_.method == Method::adaptive;
+    // Step-size bounds of the two codes (Hairer et al.): DOP853 grows at most 6x and shrinks at
+    // most 3x per step, Dormand-Prince 5(4) 5x either way.
+    const double order = dop ? 8.0 : 5.0, shrink = dop ? 1.0 / 3.0 : 0.2, grow = dop ? 6.0 : 5.0;
+    auto f = [this](const State& y) { return rhs(y); };
     // Never step past the time limit, so a flight that does not land stops at max_time.
     double h = std::min(st_.h_next, st_.t_start + scenario_.max_time - t0);
     bool rejected = false;
@@ -116,50 +121,37 @@ bool FlightStepper::try_dop853(double t0, double& t1, State& y1) {
             st_.status = Status::step_size_too_small;
             return false;
         }
-        Dop853Step dp = dop853_step([this](const State& y) { return rhs(y); }, st_.y, st_.f, h,
-                                    scenario_.rtol, scenario_.atol);
-        if (dp.error <= 1.0) {
-            double factor = step_factor(dp.error, 8.0, 1.0 / 3.0, 6.0);
-            if (rejected) factor = std::min(factor, 1.0);
-            st_.h_next = h * factor;
-            st_.h_last = h;
-            t1 = t0 + h;
-            y1 = dp.y1;
-            st_.f = dp.f1;
-            dop853_ = dp;
+        Dop853Step d8;
+        DormandPrinceStep d5;
+        double error;
+        if (dop) {
+            d8 = dop853_step(f, st_.y, st_.f, h, scenario_.rtol, scenario_.atol);
+            error = d8.error;
+        } else {
+            d5 = dormand_prince_step(f, st_.y, st_.f, h, scenario_.rtol, scenario_.atol);
+            error = d5.error;
+        }
+        if (error > 1.0) {
+            h *= step_factor(error, order, shrink, 1.0);
+            rejected = true;
+            continue;
+        }
+        st_.h_next = h * (rejected ? std::min(1.0, step_factor(error, order, shrink, grow))
+                                   : step_factor(error, order, shrink, grow));
+        st_.h_last = h;
+        t1 = t0 + h;
+        if (dop) {
+            y1 = d8.y1;
+            st_.f = d8.f1;
+            dop853_ = d8;
             dop853_valid_ = true;
             dense853_valid_ = false;
-            return true;
+        } else {
+            y1 = d5.y1;
+            st_.f = d5.f1;
+            st_.dense = d5;
         }
-        h *= step_factor(dp.error, 8.0, 1.0 / 3.0, 1.0);
-        rejected = true;
-    }
-}
-
-bool FlightStepper::try_dopri5(double t0, double& t1, State& y1) {
-    constexpr double eps = std::numeric_limits<double>::epsilon();
-    double h = std::min(st_.h_next, st_.t_start + scenario_.max_time - t0);
-    bool rejected = false;
-    for (;;) {
-        if (h < 64.0 * eps * std::max(1.0, std::abs(t0))) {
-            st_.status = Status::step_size_too_small;
-            return false;
-        }
-        DormandPrinceStep dp = dormand_prince_step([this](const State& y) { return rhs(y); },
-                                                   st_.y, st_.f, h, scenario_.rtol, scenario_.atol);
-        if (dp.error <= 1.0) {
-            double factor = step_factor(dp.error, 5.0, 0.2, 5.0);
-            if (rejected) factor = std::min(factor, 1.0);
-            st_.h_next = h * factor;
-            st_.h_last = h;
-            t1 = t0 + h;
-            y1 = dp.y1;
-            st_.f = dp.f1;
-            st_.dense = dp;
-            return true;
-        }
-        h *= step_factor(dp.error, 5.0, 0.2, 1.0);
-        rejected = true;
+        return true;
     }
 }
 

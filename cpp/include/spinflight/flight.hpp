@@ -97,8 +97,7 @@ private:
     }
     double initial_step();
     bool try_step(double& t1, State& y1);
-    bool try_dop853(double t0, double& t1, State& y1);
-    bool try_dopri5(double t0, double& t1, State& y1);
+    bool try_adaptive(double t0, double& t1, State& y1);
     void ensure_dense853() const;
     void locate_events(double t1, const State& y1);
     void update_validity(double t0, const State& y0, const State& f0, double t1, const State& y1);
