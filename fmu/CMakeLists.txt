@@ -87,10 +87,60 @@ add_custom_command(
   VERBATIM)
 add_custom_target(spinflight_fmu ALL DEPENDS ${SPINFLIGHT_FMU_FILE})
 
+# The source FMU: the same modelDescription.xml with sources/ (glue, core, a copy of the Eigen
+# headers the build uses) and sources/buildDescription.xml, for importers that compile it
+# (e.g. fmpy.build.build_platform_binary) on other platforms. See source_fmu.cmake.
+get_target_property(_eigen_includes Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+set(_eigen_dir "")
+foreach(_dir ${_eigen_includes})
+  string(REGEX REPLACE "^\\$<BUILD_INTERFACE:(.*)>$" "\\1" _dir "${_dir}")
+  if(NOT _eigen_dir AND EXISTS "${_dir}/Eigen/Core")
+    set(_eigen_dir "${_dir}")
+  endif()
+endforeach()
+set(SPINFLIGHT_SOURCE_FMU_FILE ${CMAKE_CURRENT_BINARY_DIR}/spinflight-source.fmu
+    CACHE INTERNAL "Path of the built source FMU")
+if(_eigen_dir)
+  # The files an importer compiles (one list: the XML's <SourceFiles> and buildDescription.xml).
+  set(_core_sources parameters.cpp dynamics.cpp flight.cpp presets.cpp)
+  set(_glue_sources model.cpp model_description.cpp fmi2_functions.cpp unload.cpp)
+  string(REPLACE ";" "," _core_list "${_core_sources}")
+  string(REPLACE ";" "," _glue_list "${_glue_sources}")
+  set(_source_xml ${CMAKE_CURRENT_BINARY_DIR}/source_fmu_description/modelDescription.xml)
+  add_custom_command(
+    OUTPUT ${_source_xml}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/source_fmu_description
+    COMMAND spinflight_fmu_describe ${_source_xml} ${_core_sources} ${_glue_sources}
+    DEPENDS spinflight_fmu_describe
+    COMMENT "Generating the source FMU's modelDescription.xml"
+    VERBATIM)
+  file(GLOB _source_inputs ${PROJECT_SOURCE_DIR}/cpp/src/*.cpp ${PROJECT_SOURCE_DIR}/cpp/include/spinflight/*.hpp
+       ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp)
+  add_custom_command(
+    OUTPUT ${SPINFLIGHT_SOURCE_FMU_FILE}
+    COMMAND ${CMAKE_COMMAND} -DREPO=${PROJECT_SOURCE_DIR} -DEIGEN=${_eigen_dir} -DXML=${_source_xml}
+            -DCORE_SOURCES=${_core_list} -DGLUE_SOURCES=${_glue_list}
+            -DTREE=${CMAKE_CURRENT_BINARY_DIR}/source_fmu_tree
+            -DOUT=${SPINFLIGHT_SOURCE_FMU_FILE} -DVERSION=${PROJECT_VERSION}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/source_fmu.cmake
+    DEPENDS ${_source_xml} ${CMAKE_CURRENT_SOURCE_DIR}/source_fmu.cmake ${_source_inputs}
+    COMMENT "Packing spinflight-source.fmu"
+    VERBATIM)
+  add_custom_target(spinflight_source_fmu ALL DEPENDS ${SPINFLIGHT_SOURCE_FMU_FILE})
+else()
+  message(WARNING "spinflight source FMU skipped: no Eigen/Core under ${_eigen_includes}")
+endif()
+
 if(DEFINED SKBUILD)
   # Shipped inside the Python package; spinflight.fmu.path() finds it.
   install(FILES ${SPINFLIGHT_FMU_FILE} DESTINATION spinflight)
+  if(_eigen_dir)
+    install(FILES ${SPINFLIGHT_SOURCE_FMU_FILE} DESTINATION spinflight)
+  endif()
 else()
   include(GNUInstallDirs)
   install(FILES ${SPINFLIGHT_FMU_FILE} DESTINATION ${CMAKE_INSTALL_DATADIR}/spinflight)
+  if(_eigen_dir)
+    install(FILES ${SPINFLIGHT_SOURCE_FMU_FILE} DESTINATION ${CMAKE_INSTALL_DATADIR}/spinflight)
+  endif()
 endif()

@@ -12,6 +12,11 @@
 #include "model.hpp"
 #include "spinflight/parameters.hpp"
 
+// Set by the CMake build; a source FMU compiled by an importer does not write the XML.
+#ifndef SPINFLIGHT_VERSION
+#define SPINFLIGHT_VERSION "unknown"
+#endif
+
 namespace spinflight::fmu {
 
 namespace {
@@ -187,8 +192,15 @@ std::string model_guid() {
     return buffer;
 }
 
-std::string model_description_xml() {
+std::string model_description_xml(const std::vector<std::string>& source_files) {
     const std::vector<ResolvedVariable> vars = resolved_variables();
+    std::string sources = "/>\n\n";
+    if (!source_files.empty()) {
+        sources = ">\n    <SourceFiles>\n";
+        for (const std::string& f : source_files)
+            sources += "      <File name=\"" + xml_escape(f) + "\"/>\n";
+        sources += "    </SourceFiles>\n";
+    }
     std::ostringstream x;
     x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
       << "<fmiModelDescription\n"
@@ -208,7 +220,8 @@ std::string model_description_xml() {
       << "    canGetAndSetFMUstate=\"true\"\n"
       << "    canSerializeFMUstate=\"true\"\n"
       << "    canNotUseMemoryManagementFunctions=\"true\"\n"
-      << "    providesDirectionalDerivative=\"false\"/>\n\n"
+      << "    providesDirectionalDerivative=\"false\"" << sources
+      << (source_files.empty() ? "" : "  </ModelExchange>\n\n")
       << "  <CoSimulation\n"
       << "    modelIdentifier=\"" << model_identifier << "\"\n"
       << "    canHandleVariableCommunicationStepSize=\"true\"\n"
@@ -217,7 +230,8 @@ std::string model_description_xml() {
       << "    canNotUseMemoryManagementFunctions=\"true\"\n"
       << "    canInterpolateInputs=\"false\"\n"
       << "    maxOutputDerivativeOrder=\"0\"\n"
-      << "    providesDirectionalDerivative=\"false\"/>\n\n";
+      << "    providesDirectionalDerivative=\"false\"" << sources
+      << (source_files.empty() ? "" : "  </CoSimulation>\n\n");
 
     x << "  <UnitDefinitions>\n";
     for (const auto& u : unit_definitions)

@@ -23,8 +23,9 @@ std::vector<ResolvedVariable> resolved_variables();
 // variable, its range or its start value gives a new GUID.
 std::string model_guid();
 
-// The complete modelDescription.xml.
-std::string model_description_xml();
+// The complete modelDescription.xml; with source files (a source FMU) both interfaces list them
+// in <SourceFiles>.
+std::string model_description_xml(const std::vector<std::string>& source_files = {});
 
 // Shortest decimal text that reads back as the same double.
 std::string format_real(double value);

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 FMU_NAME = "spinflight.fmu"
+SOURCE_FMU_NAME = "spinflight-source.fmu"
 
 
 @dataclass(frozen=True)
@@ -51,6 +52,23 @@ def path() -> Path:
         raise FileNotFoundError(
             f"{FMU_NAME} is not part of this spinflight installation; build the package with "
             "SPINFLIGHT_BUILD_FMU=ON and fmpy installed (it provides the FMI 2.0 headers)"
+        )
+    return Path(str(resource))
+
+
+def source_path() -> Path:
+    """Path of the source FMU inside the installed package.
+
+    The same model (same modelDescription.xml and GUID, plus ``<SourceFiles>``) with ``sources/``:
+    the FMI glue, the core library, a copy of the Eigen headers and ``sources/buildDescription.xml``,
+    for importers that compile the FMU themselves (e.g. ``fmpy.build.build_platform_binary``).
+    It has no binaries. Raises FileNotFoundError when the package was built without it.
+    """
+    resource = importlib.resources.files("spinflight").joinpath(SOURCE_FMU_NAME)
+    if not resource.is_file():
+        raise FileNotFoundError(
+            f"{SOURCE_FMU_NAME} is not part of this spinflight installation; it is built with the FMU "
+            "when the Eigen headers are found"
         )
     return Path(str(resource))
 
@@ -108,4 +126,14 @@ def variables(fmu: str | Path | None = None) -> list[FmuVariable]:
     return sorted(out, key=lambda v: v.value_reference)
 
 
-__all__ = ["FMU_NAME", "FmuVariable", "export", "guid", "model_description", "path", "variables"]
+__all__ = [
+    "FMU_NAME",
+    "SOURCE_FMU_NAME",
+    "FmuVariable",
+    "export",
+    "guid",
+    "model_description",
+    "path",
+    "source_path",
+    "variables",
+]
