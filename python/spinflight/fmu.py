@@ -73,19 +73,21 @@ def source_path() -> Path:
     return Path(str(resource))
 
 
-def export(destination: str | Path) -> Path:
-    """Copy the FMU to ``destination`` (a file name, or a directory to put spinflight.fmu in).
+def export(destination: str | Path, source: bool = False) -> Path:
+    """Copy the FMU to ``destination`` (a file name, or a directory to put it in).
 
-    Returns the path written. Raises ValueError for a destination that does not end in .fmu.
+    ``source=True`` exports the source FMU instead (see :func:`source_path`). Returns the path
+    written. Raises ValueError for a destination that does not end in .fmu.
     """
+    origin = source_path() if source else path()
     dest = Path(destination)
     if dest.is_dir():
-        dest = dest / FMU_NAME
+        dest = dest / origin.name
     if dest.suffix.lower() != ".fmu":
         raise ValueError(f"output = {str(destination)!r} must be a file name ending in .fmu")
     if not dest.parent.is_dir():
         raise ValueError(f"output = {str(destination)!r}: directory {str(dest.parent)!r} does not exist")
-    shutil.copyfile(path(), dest)
+    shutil.copyfile(origin, dest)
     return dest
 
 

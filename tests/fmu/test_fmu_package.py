@@ -110,8 +110,7 @@ def test_guid_is_a_hash_checked_by_the_binary(fmu_file, unzipped, model_descript
     assert len(guid) == 38 and guid[0] == "{" and guid[-1] == "}"
     good = FMU2Slave(guid=guid, unzipDirectory=str(unzipped), modelIdentifier="spinflight", instanceName="ok")
     good.instantiate()
-    good.freeInstance()
-    good.freeLibrary()
+    good.freeInstance()  # fmpy's freeInstance also unloads the library
     wrong = guid[:-2] + ("0" if guid[-2] != "0" else "1") + "}"
     bad = FMU2Slave(guid=wrong, unzipDirectory=str(unzipped), modelIdentifier="spinflight", instanceName="bad")
     with pytest.raises(Exception, match="instantiate"):
@@ -141,6 +140,19 @@ def test_export_writes_the_same_bytes(fmu_file, tmp_path, capsys):
     assert out.read_bytes() == fmu_file.read_bytes()
     assert "wrote" in capsys.readouterr().out
     assert spinflight.fmu.export(tmp_path) == tmp_path / "spinflight.fmu"
+
+
+def test_export_source_fmu(tmp_path, capsys):
+    out = tmp_path / "ball-source.fmu"
+    assert main(["fmu", "export", "--source", "-o", str(out)]) == 0
+    assert out.read_bytes() == spinflight.fmu.source_path().read_bytes()
+    assert "source FMU" in capsys.readouterr().out
+    import zipfile
+
+    names = zipfile.ZipFile(out).namelist()
+    assert "sources/buildDescription.xml" in names
+    assert not any(n.startswith("binaries/") for n in names)
+    assert spinflight.fmu.guid(out) == spinflight.fmu.guid()
 
 
 def test_export_json_and_info(tmp_path, capsys):

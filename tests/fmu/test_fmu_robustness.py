@@ -63,8 +63,7 @@ def slave(unzipped, model_description):
     fmu.instantiate(callbacks=log.callbacks)
     fmu.log = log
     yield fmu
-    fmu.freeInstance()
-    fmu.freeLibrary()
+    fmu.freeInstance()  # fmpy's freeInstance also unloads the library: no freeLibrary after it
 
 
 def running(fmu):

@@ -1,4 +1,4 @@
-"""``spinflight fmu``: write the FMI 2.0 co-simulation FMU, or list its variables."""
+"""``spinflight fmu``: write the FMI 2.0 FMU (co-simulation and model exchange), or list its variables."""
 
 from __future__ import annotations
 
@@ -12,13 +12,16 @@ from .options import add_output_options, print_json
 def register(sub: Any) -> None:
     p = sub.add_parser(
         "fmu",
-        help="export the FMI 2.0 co-simulation FMU",
-        description="The FMI 2.0 co-simulation FMU over the same core as 'spinflight simulate' "
-        "(RK4 at solver_step; defaults from the paper preset).",
+        help="export the FMI 2.0 FMU (co-simulation and model exchange)",
+        description="The FMI 2.0 FMU over the same core as 'spinflight simulate': co-simulation "
+        "(RK4 at solver_step, ground contact located inside the step) and model exchange "
+        "(derivatives from the core, ground contact as an event indicator); defaults from the "
+        "paper preset. --source exports the source FMU that importers compile themselves.",
     )
     actions = p.add_subparsers(dest="action", metavar="ACTION", required=True)
     e = actions.add_parser("export", help="write the FMU to a file", description="Write spinflight.fmu to FILE.fmu.")
     e.add_argument("-o", "--output", required=True, metavar="FILE.fmu", help="file (or directory) to write")
+    e.add_argument("--source", action="store_true", help="the source FMU (C++ sources, no binaries)")
     add_output_options(e, plot=False)
     e.set_defaults(func=run_export)
     i = actions.add_parser("info", help="list the FMU's variables", description="List the variables of the shipped FMU.")
@@ -27,11 +30,13 @@ def register(sub: Any) -> None:
 
 
 def run_export(args: argparse.Namespace) -> int:
-    written = fmu.export(args.output)
+    written = fmu.export(args.output, source=args.source)
+    kind = "source FMU" if args.source else "co-simulation and model exchange, linux64 binary"
     if args.json:
-        print_json({"path": str(written), "guid": fmu.guid(written), "bytes": written.stat().st_size})
+        print_json({"path": str(written), "guid": fmu.guid(written), "bytes": written.stat().st_size,
+                    "source": args.source})
     else:
-        print(f"wrote {written} (FMI 2.0 co-simulation, GUID {fmu.guid(written)})")
+        print(f"wrote {written} (FMI 2.0, {kind}; GUID {fmu.guid(written)})")
     return 0
 
 
@@ -47,8 +52,8 @@ def run_info(args: argparse.Namespace) -> int:
         )
         return 0
     print(f"{fmu.path()}\nGUID {fmu.guid()}")
-    for causality in ("parameter", "input", "output"):
-        print(f"\n{causality}s:")
+    for causality in ("parameter", "input", "output", "local"):
+        print("\nstate derivatives (model exchange):" if causality == "local" else f"\n{causality}s:")
         for v in variables:
             if v.causality != causality:
                 continue
