@@ -67,6 +67,12 @@ py::dict result_to_python(const FlightResult& r) {
     d["net"] = event_to_python(r.net);
     d["net_clearance"] = r.net_clearance;
     d["validity"] = validity_to_python(r.validity);
+    py::list crossings;
+    for (const PlaneCrossing& c : r.crossings) {
+        crossings.append(py::make_tuple(c.plane, c.t, c.y[0], c.y[1], c.y[2], c.y[3], c.y[4],
+                                        c.y[5], c.direction));
+    }
+    d["crossings"] = crossings;
     return d;
 }
 
@@ -75,16 +81,20 @@ py::dict result_to_python(const FlightResult& r) {
 void register_flight(py::module_& m) {
     m.def(
         "simulate",
-        [](const Scenario& s, double output_step) {
+        [](const Scenario& s, double output_step, const std::vector<std::pair<Vec3, Vec3>>& planes) {
+            std::vector<Plane> ps;
+            for (const auto& p : planes) ps.push_back({p.first, p.second});
             FlightResult r;
             {
                 py::gil_scoped_release release;
-                r = simulate(s, output_step);
+                r = simulate(s, output_step, ps);
             }
             return result_to_python(r);
         },
         py::arg("scenario"), py::arg("output_step") = 0.0,
-        "Integrate one flight; samples at every step or every output_step seconds.");
+        py::arg("planes") = std::vector<std::pair<Vec3, Vec3>>{},
+        "Integrate one flight; samples at every step or every output_step seconds; crossings of "
+        "the (point, normal) planes are located and returned.");
 
     m.def(
         "stepanek",

@@ -32,11 +32,21 @@ const Scenario& validated(const Scenario& s) {
 
 }  // namespace
 
-FlightStepper::FlightStepper(const Scenario& s, double t_start)
+FlightStepper::FlightStepper(const Scenario& s, double t_start, std::vector<Plane> planes)
     : scenario_(validated(s)),
       dynamics_(s),
       ground_(contact_offset(s)),
-      net_top_(s.net_height + contact_offset(s)) {
+      net_top_(s.net_height + contact_offset(s)),
+      planes_(std::move(planes)) {
+    for (std::size_t i = 0; i < planes_.size(); ++i) {
+        Plane& p = planes_[i];
+        const double n = p.normal.norm();
+        if (!p.point.allFinite() || !p.normal.allFinite() || n == 0.0) {
+            throw InvalidParameter("planes", "plane " + std::to_string(i) +
+                                                 " needs a finite point and a finite, nonzero normal");
+        }
+        p.normal /= n;
+    }
     st_.t_start = st_.t_prev = st_.t = t_start;
     st_.y_prev = st_.y = initial_state(s);
     st_.f = dynamics_(st_.y);
@@ -231,6 +241,19 @@ void FlightStepper::locate_events(double t1, const State& y1) {
         const double tn = locate(0, net_x, y0[0] - net_x, y1[0] - net_x);
         if (tn <= t_end) st_.net = {true, tn, state_at(tn)};
     }
+    for (std::size_t i = 0; i < planes_.size(); ++i) {
+        const Plane& p = planes_[i];
+        auto g = [&](double t) { return p.normal.dot(state_at(t).head<3>() - p.point); };
+        const double p0 = p.normal.dot(y0.head<3>() - p.point);
+        const double p1 = p.normal.dot(y1.head<3>() - p.point);
+        if ((p0 < 0.0) == (p1 < 0.0)) continue;
+        prepare_dense();
+        const double tc = brent_root(g, t0, t1, p0, p1);
+        if (tc <= t_end) crossings_.push_back({i, tc, state_at(tc), p0 < 0.0 ? 1 : -1});
+    }
+    if (crossings_.size() > 1)  // several planes crossed in one step: keep time order
+        std::stable_sort(crossings_.begin(), crossings_.end(),
+                         [](const PlaneCrossing& a, const PlaneCrossing& b) { return a.t < b.t; });
     if (st_.status == Status::landed) {
         st_.t = t_end;
         st_.y = st_.landing.y;
@@ -349,8 +372,8 @@ std::string describe_end(const Scenario& s, const StepperState& st) {
     return out.str();
 }
 
-FlightResult simulate(const Scenario& s, double output_step) {
-    FlightStepper stepper(s);
+FlightResult simulate(const Scenario& s, double output_step, const std::vector<Plane>& planes) {
+    FlightStepper stepper(s, 0.0, planes);
     FlightResult r;
     auto record = [&](double t, const State& y) {
         r.t.push_back(t);
@@ -394,6 +417,7 @@ FlightResult simulate(const Scenario& s, double output_step) {
     r.net = st.net;
     if (st.net.found) r.net_clearance = st.net.y[2] - stepper.net_top();
     r.validity = st.validity;
+    r.crossings = stepper.crossings();
     return r;
 }
 

@@ -70,6 +70,42 @@ class NetCrossing(Event):
 
 
 @dataclass(frozen=True)
+class PlaneCrossing(Event):
+    """Passage through one of the planes given to :func:`simulate` (``planes=``).
+
+    ``plane`` is its index in that list; ``direction`` is +1 along the plane's normal, -1 against.
+    """
+
+    plane: int = 0
+    direction: int = 0
+
+    def to_dict(self) -> dict[str, float]:
+        return {"plane": self.plane, "direction": self.direction, **super().to_dict()}
+
+
+def _planes(planes: Any) -> list[tuple[tuple[float, ...], tuple[float, ...]]]:
+    """Planes as (point, normal): a number X is the vertical plane x = X (normal +x)."""
+    out = []
+    for i, plane in enumerate(planes or ()):
+        if isinstance(plane, (int, float)) and not isinstance(plane, bool):
+            point, normal = (float(plane), 0.0, 0.0), (1.0, 0.0, 0.0)
+        else:
+            try:
+                point, normal = plane
+                point = tuple(float(v) for v in point)
+                normal = tuple(float(v) for v in normal)
+            except (TypeError, ValueError):
+                raise ValueError(
+                    f"planes[{i}] = {plane!r}: give a number X (the plane x = X) or a pair "
+                    "(point, normal) of 3-vectors"
+                ) from None
+            if len(point) != 3 or len(normal) != 3:
+                raise ValueError(f"planes[{i}] = {plane!r}: point and normal need three components")
+        out.append((point, normal))
+    return out
+
+
+@dataclass(frozen=True)
 class Validity:
     """How the flight stood against the coefficient model's fitted range."""
 
@@ -178,6 +214,13 @@ class FlightResult:
         return None if raw is None else NetCrossing(*raw, clearance=float(self._raw["net_clearance"]))
 
     @functools.cached_property
+    def crossings(self) -> list[PlaneCrossing]:
+        """Located crossings of the ``planes`` given to :func:`simulate`, in time order."""
+        return [
+            PlaneCrossing(*c[1:8], plane=int(c[0]), direction=int(c[8])) for c in self._raw["crossings"]
+        ]
+
+    @functools.cached_property
     def validity(self) -> Validity:
         return Validity(**self._raw["validity"])
 
@@ -236,11 +279,18 @@ class FlightResult:
             "method": self.method,
             "step": self.step,
             "validity": self.validity.to_dict(),
+            "crossings": [c.to_dict() for c in self.crossings],
             "parameters": self.parameters,
         }
 
 
-def simulate(preset: str | None = "paper", *, output_step: float | None = None, **params: Any) -> FlightResult:
+def simulate(
+    preset: str | None = "paper",
+    *,
+    output_step: float | None = None,
+    planes: Any = None,
+    **params: Any,
+) -> FlightResult:
     """Simulate one flight from launch to ground contact.
 
     Start from ``preset`` (``"paper"`` by default, ``None`` for the bare defaults) and override any
@@ -250,13 +300,18 @@ def simulate(preset: str | None = "paper", *, output_step: float | None = None, 
     See ``spinflight.parameter_table()`` for every name, unit and range.
 
     ``output_step`` (s) samples the trajectory on a uniform grid from the method's own
-    interpolant; by default every integrator step is a sample. Raises ``ValueError`` for bad
-    input and :class:`NoLandingError` when the ball does not land within ``max_time``.
+    interpolant; by default every integrator step is a sample. ``planes`` lists extra planes
+    whose crossings are located inside the step (``result.crossings``): a number X is the
+    vertical plane x = X (e.g. the service line, 18.285 m), or give ``(point, normal)``.
+    Raises ``ValueError`` for bad input and :class:`NoLandingError` when the ball does not land
+    within ``max_time``.
     """
     scenario = make_scenario(preset, **params)
     if output_step is not None and not (math.isfinite(output_step) and output_step > 0):
         raise ValueError(f"output_step = {output_step!r} s is not allowed: it must be > 0 and finite")
-    raw = _core.simulate(scenario, 0.0 if output_step is None else float(output_step))
+    raw = _core.simulate(
+        scenario, 0.0 if output_step is None else float(output_step), _planes(planes)
+    )
     return FlightResult(raw, scenario, preset)
 
 

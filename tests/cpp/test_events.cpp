@@ -118,6 +118,39 @@ TEST_CASE("validity: range crossings and the slowest point are located inside lo
     }
 }
 
+TEST_CASE("user planes: every crossing located, either way, against the closed form") {
+    // Vacuum: the horizontal plane z = 2 m is crossed going up and coming down, the vertical
+    // plane x = 6.4 m once, and a plane the ball never reaches not at all.
+    Scenario s;
+    s.density = 0.0;
+    s.speed = 20.0;
+    s.angle = 30.0;
+    s.height = 1.2;
+    const double vx = s.speed * std::cos(s.angle * pi / 180);
+    const double vz = s.speed * std::sin(s.angle * pi / 180);
+    const double g = s.gravity, dz = 2.0 - s.height;
+    const double t_up = (vz - std::sqrt(vz * vz - 2 * g * dz)) / g;
+    const double t_down = (vz + std::sqrt(vz * vz - 2 * g * dz)) / g;
+    const std::vector<Plane> planes = {{Vec3(0, 0, 2.0), Vec3(0, 0, 3.0)},
+                                       {Vec3(6.4, 0, 0), Vec3(1, 0, 0)},
+                                       {Vec3(0, 50, 0), Vec3(0, 1, 0)}};
+    for (Method m : {Method::rk4, Method::adaptive, Method::dopri5}) {
+        s.method = m;
+        const FlightResult r = simulate(s, 0.0, planes);
+        CHECK(r.crossings.size() == 3);
+        if (r.crossings.size() != 3) continue;
+        CHECK(r.crossings[0].plane == 0 && r.crossings[0].direction == 1);
+        CHECK_CLOSE(r.crossings[0].t, t_up, 1e-12);
+        CHECK(r.crossings[1].plane == 1 && r.crossings[1].direction == 1);
+        CHECK_CLOSE(r.crossings[1].t, 6.4 / vx, 1e-12);
+        CHECK_CLOSE(r.crossings[1].y[0], 6.4, 1e-12);
+        CHECK(r.crossings[2].plane == 0 && r.crossings[2].direction == -1);
+        CHECK_CLOSE(r.crossings[2].t, t_down, 1e-12);
+        CHECK_CLOSE(r.crossings[2].y[2], 2.0, 1e-12);
+    }
+    CHECK_THROWS(simulate(s, 0.0, {{Vec3(0, 0, 0), Vec3(0, 0, 0)}}));
+}
+
 TEST_CASE("a ball that never lands stops at max_time with a reason") {
     Scenario s;
     s.gravity = 0.0;

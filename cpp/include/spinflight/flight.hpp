@@ -43,6 +43,21 @@ struct Validity {
     bool in_range() const { return time_outside == 0.0 && std::isnan(first_exit); }
 };
 
+// A plane the flight's crossings of are reported: the points r with normal . (r - point) = 0.
+// A vertical plane x = X (a service line, a wall) has point (X, 0, 0) and normal (1, 0, 0).
+struct Plane {
+    Vec3 point = Vec3::Zero();
+    Vec3 normal = Vec3::UnitX();
+};
+
+// One passage through a plane, located inside the step; direction +1 along the normal, -1 against.
+struct PlaneCrossing {
+    std::size_t plane;
+    double t;
+    State y;
+    int direction;
+};
+
 // Everything a flight's integration carries from step to step, as plain values (no pointers),
 // so that it can be copied, stored and restored in another process (FMU state).
 struct StepperState {
@@ -63,7 +78,9 @@ struct StepperState {
 class FlightStepper {
 public:
     // Validates the scenario (throws InvalidParameter) and places the ball at the launch point.
-    explicit FlightStepper(const Scenario& s, double t_start = 0.0);
+    // `planes` adds planes whose crossings are located and recorded (every crossing, either way).
+    explicit FlightStepper(const Scenario& s, double t_start = 0.0,
+                           std::vector<Plane> planes = {});
 
     // Take one step; events inside it are located and a ground contact ends the flight there.
     void step();
@@ -78,6 +95,7 @@ public:
     State state_at(double t) const;
 
     const StepperState& state() const { return st_; }
+    const std::vector<PlaneCrossing>& crossings() const { return crossings_; }
     void restore(const StepperState& s) {
         st_ = s;
         dop853_valid_ = dense853_valid_ = false;  // rebuilt from y_prev and h_last when needed
@@ -108,6 +126,8 @@ private:
     double ground_;   // height of the ball's centre at ground contact
     double net_top_;  // height of the ball's centre when it just touches the net top
     StepperState st_;
+    std::vector<Plane> planes_;
+    std::vector<PlaneCrossing> crossings_;
     // DOP853: stages of the last step and its continuous extension, derived from st_ (y_prev,
     // h_last) and rebuilt on demand, so they are not part of the saved state.
     mutable Dop853Step dop853_{};
@@ -128,11 +148,13 @@ struct FlightResult {
     std::vector<double> t;
     std::vector<State> y;
     std::vector<Coefficients> coefficients;
+    std::vector<PlaneCrossing> crossings;  // of the planes given to simulate(), in time order
 };
 
 // Integrate a flight. Samples are taken at every step, or every `output_step` seconds on the
 // dense output when output_step > 0; the located landing point is always the last sample.
-FlightResult simulate(const Scenario& s, double output_step = 0.0);
+FlightResult simulate(const Scenario& s, double output_step = 0.0,
+                      const std::vector<Plane>& planes = {});
 
 // State at each of `count` non-decreasing times (s), written to out[6 k .. 6 k + 5]: evaluated on
 // the method's own interpolant inside the step that holds the time (exact RK4 partial steps, or

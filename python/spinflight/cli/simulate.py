@@ -7,7 +7,7 @@ import csv
 from typing import Any
 
 from ..simulation import FlightResult, simulate, simulate_no_spin
-from .options import add_model_options, add_output_options, finite_float, model_params, print_json
+from .options import add_model_options, add_output_options, finite_float, float_list, model_params, print_json
 
 
 def register(sub: Any) -> None:
@@ -19,6 +19,13 @@ def register(sub: Any) -> None:
     )
     add_model_options(p)
     p.add_argument("--output-step", type=finite_float, metavar="S", help="sample every S seconds (default: every step)")
+    p.add_argument(
+        "--plane-x",
+        type=float_list,
+        metavar="X,...",
+        help="report where the ball crosses the vertical planes x = X (m), e.g. 18.285 for the "
+        "service line",
+    )
     add_output_options(p)
     p.add_argument("--csv", metavar="FILE", help="write the samples (t, x, y, z, vx, vy, vz, cd, cl)")
     p.set_defaults(func=run)
@@ -56,6 +63,8 @@ def summary(result: FlightResult) -> str:
         lines.append("net      not reached")
     where = "in" if result.landing.x <= p["baseline_x"] else "long"
     lines.append(f"court    lands {where} (baseline at {p['baseline_x']} m)")
+    for c in result.crossings:
+        lines.append(f"plane    x = {c.x:g} m at t = {c.t:.6f} s   y = {c.y:.6f} m   z = {c.z:.6f} m")
     lines.append(f"solver   {result.method}, {result.steps} steps" + (f" of {result.step} s" if result.method == "rk4" else ""))
     lines.append(f"validity {result.validity.describe()}")
     return "\n".join(lines)
@@ -63,7 +72,7 @@ def summary(result: FlightResult) -> str:
 
 def run(args: argparse.Namespace) -> int:
     params = model_params(args)
-    result = simulate(args.preset, output_step=args.output_step, **params)
+    result = simulate(args.preset, output_step=args.output_step, planes=args.plane_x, **params)
     if args.csv:
         write_csv(result, args.csv)
     if args.plot:
