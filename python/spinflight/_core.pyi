@@ -4,7 +4,7 @@ Units are SI except where a parameter's row in ``parameter_table()`` says otherw
 azimuth angles in degrees, spin in rpm). States are ``(x, y, z, vx, vy, vz)``.
 """
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any, Literal, SupportsFloat, SupportsIndex, SupportsInt, TypedDict
 
 import numpy as np

@@ -13,7 +13,6 @@ import pytest
 from spinflight.video.calibration import (
     CalibrationError,
     HomographyCalibration,
-    ScaleCalibration,
     homography_calibration,
     scale_calibration,
 )

@@ -255,7 +255,7 @@ def draw_preview(result: TrackResult, path: str, out: str, frame_index: int | No
     cv2 = require_cv2()
     want = int(result.frame[len(result.frame) // 2]) if frame_index is None else int(frame_index)
     image = None
-    for index, _, frame in iter_frames(path, want, want + 1):
+    for _, _, frame in iter_frames(path, want, want + 1):
         image = frame.copy()
     if image is None:
         raise VideoError(f"video {path!r}: frame {want} cannot be read for the preview")
