@@ -48,7 +48,7 @@ int main() {
     const spinflight::Dynamics f(s);
     spinflight::State y = spinflight::initial_state(s);
     const auto t0 = std::chrono::steady_clock::now();
-    for (int i = 0; i < n / 4; ++i) y += 1e-7 * f(y);
+    for (int i = 0; i < n / 4; ++i) y += 1e-7 * f(0.0, y);
     const auto t1 = std::chrono::steady_clock::now();
     const double chain = std::chrono::duration<double, std::nano>(t1 - t0).count() / (n / 4);
     spinflight::State acc = spinflight::State::Zero();
@@ -56,7 +56,7 @@ int main() {
     const double independent = ns_per_call(
         [&](int i) {
             y0[3] = 20.0 + 1e-7 * i;
-            acc += f(y0);
+            acc += f(0.0, y0);
             return acc[5];
         },
         n / 4);

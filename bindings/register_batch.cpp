@@ -119,7 +119,7 @@ void register_batch(py::module_& m) {
             const Dynamics f(s);
             State y = initial_state(s);
             const auto t0 = std::chrono::steady_clock::now();
-            for (std::size_t i = 0; i < evaluations; ++i) y += 1e-7 * f(y);
+            for (std::size_t i = 0; i < evaluations; ++i) y += 1e-7 * f(0.0, y);
             const auto t1 = std::chrono::steady_clock::now();
             if (!std::isfinite(y[0])) throw std::runtime_error("time_rhs diverged");
             return std::chrono::duration<double>(t1 - t0).count() / static_cast<double>(evaluations);

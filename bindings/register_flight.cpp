@@ -107,8 +107,9 @@ void register_flight(py::module_& m) {
 
     m.def(
         "derivative",
-        [](const Scenario& s, const State& y) { return State(Dynamics(s)(y)); },
-        py::arg("scenario"), py::arg("state"), "dy/dt of the state (x, y, z, vx, vy, vz).");
+        [](const Scenario& s, const State& y, double t) { return State(Dynamics(s)(t, y)); },
+        py::arg("scenario"), py::arg("state"), py::arg("t") = 0.0,
+        "dy/dt of the state (x, y, z, vx, vy, vz), t seconds after launch.");
     m.def("spin_vector", [](const Scenario& s) { return Vec3(spin_vector(s)); });
     m.def("initial_state", [](const Scenario& s) { return State(initial_state(s)); });
 

@@ -49,13 +49,13 @@ void check_value(const Variable& v, double value) {
 }
 
 // Layout of the serialised state; bump when the fields below change.
-constexpr std::uint32_t model_format = 2;
+constexpr std::uint32_t model_format = 3;  // 3: the scenario gained spin_decay
 
 // The core's StepperState is serialised field by field. If it gains a field this stops compiling:
 // add the field to write_stepper/read_stepper and bump model_format.
 static_assert(sizeof(StepperState) == 816,
               "spinflight::StepperState changed: update fmu/model.cpp serialisation");
-static_assert(sizeof(Scenario) == 27 * sizeof(double) + 3 * sizeof(double),
+static_assert(sizeof(Scenario) == 28 * sizeof(double) + 3 * sizeof(double),
               "spinflight::Scenario changed: update fmu/model.cpp serialisation");
 
 void write_event(Writer& w, const EventPoint& e) {
@@ -213,11 +213,13 @@ bool Model::get_boolean(Var v) const {
 State Model::derivative() const {
     const Outputs o = outputs();  // validates the scenario before initialisation
     if (o.landed) return State::Zero();
-    if (continuous_) return continuous_->dynamics(o.y);
-    if (stepper_) return stepper_->dynamics()(o.y);  // the wind of the last step
+    // The FMU keeps the spin constant (spin_decay is not one of its variables and stays 0), so
+    // the derivatives do not depend on the time since launch.
+    if (continuous_) return continuous_->dynamics(0.0, o.y);
+    if (stepper_) return stepper_->dynamics()(0.0, o.y);  // the wind of the last step
     Dynamics d(scenario_);
     d.set_wind(wind_input_);
-    return d(o.y);
+    return d(0.0, o.y);
 }
 
 State Model::me_state() const {

@@ -49,6 +49,7 @@ Dynamics::Dynamics(const Scenario& s)
       cd_scale_(s.cd_scale),
       cl_scale_(s.cl_scale),
       inv_surface_speed_(surface_speed_ > 0.0 ? 1.0 / surface_speed_ : 0.0),
-      inv_surface_speed_52_(surface_speed_ > 0.0 ? std::pow(surface_speed_, -2.5) : 0.0) {}
+      inv_surface_speed_52_(surface_speed_ > 0.0 ? std::pow(surface_speed_, -2.5) : 0.0),
+      decay_(s.spin_decay) {}
 
 }  // namespace spinflight

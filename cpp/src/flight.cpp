@@ -49,7 +49,7 @@ FlightStepper::FlightStepper(const Scenario& s, double t_start, std::vector<Plan
     }
     st_.t_start = st_.t_prev = st_.t = t_start;
     st_.y_prev = st_.y = initial_state(s);
-    st_.f = dynamics_(st_.y);
+    st_.f = dynamics_(0.0, st_.y);
     st_.rhs_evaluations = 1;
     st_.h_next = s.method == Method::rk4 ? s.step : initial_step();
     const ValidityRange range = validity_range(s);
@@ -84,7 +84,7 @@ double FlightStepper::initial_step() {
     const double d0 = norm(y0), d1 = norm(f0);
     double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
     h0 = std::min(h0, scenario_.max_time);
-    const State f1 = rhs(y0 + h0 * f0);
+    const State f1 = rhs(st_.t + h0, y0 + h0 * f0);
     const double d2 = norm(f1 - f0) / h0;
     const double dmax = std::max(d1, d2);
     const double order = scenario_.method == Method::adaptive ? 8.0 : 5.0;
@@ -100,7 +100,7 @@ bool FlightStepper::try_step(double& t1, State& y1) {
         const double h = scenario_.step;
         t1 = st_.t_start + static_cast<double>(st_.steps + 1) * h;
         st_.h_last = t1 - t0;
-        y1 = rk4_step([this](const State& y) { return rhs(y); }, st_.y, st_.h_last);
+        y1 = rk4_step([this](double t, const State& y) { return rhs(t, y); }, t0, st_.y, st_.h_last);
         return true;
     }
     return try_adaptive(t0, t1, y1);
@@ -122,7 +122,7 @@ bool FlightStepper::try_adaptive(double t0, double& t1, State& y1) {
     // Step-size bounds of the two codes (Hairer et al.): DOP853 grows at most 6x and shrinks at
     // most 3x per step, Dormand-Prince 5(4) 5x either way.
     const double order = dop ? 8.0 : 5.0, shrink = dop ? 1.0 / 3.0 : 0.2, grow = dop ? 6.0 : 5.0;
-    auto f = [this](const State& y) { return rhs(y); };
+    auto f = [this](double t, const State& y) { return rhs(t, y); };
     // Never step past the time limit, so a flight that does not land stops at max_time.
     double h = std::min(st_.h_next, st_.t_start + scenario_.max_time - t0);
     bool rejected = false;
@@ -135,10 +135,10 @@ bool FlightStepper::try_adaptive(double t0, double& t1, State& y1) {
         DormandPrinceStep d5;
         double error;
         if (dop) {
-            d8 = dop853_step(f, st_.y, st_.f, h, scenario_.rtol, scenario_.atol);
+            d8 = dop853_step(f, t0, st_.y, st_.f, h, scenario_.rtol, scenario_.atol);
             error = d8.error;
         } else {
-            d5 = dormand_prince_step(f, st_.y, st_.f, h, scenario_.rtol, scenario_.atol);
+            d5 = dormand_prince_step(f, t0, st_.y, st_.f, h, scenario_.rtol, scenario_.atol);
             error = d5.error;
         }
         if (error > 1.0) {
@@ -170,11 +170,13 @@ void FlightStepper::ensure_dense853() const {
     if (!dop853_valid_) {
         // After restore(): redo the last step from its start; the arithmetic is the same, so the
         // stages are bit for bit those of the original step.
-        dop853_ = dop853_step(dynamics_, st_.y_prev, dynamics_(st_.y_prev), st_.h_last,
+        auto f = [this](double t, const State& y) { return f_at(t, y); };
+        dop853_ = dop853_step(f, st_.t_prev, st_.y_prev, f_at(st_.t_prev, st_.y_prev), st_.h_last,
                               scenario_.rtol, scenario_.atol);
         dop853_valid_ = true;
     }
-    dense853_ = dop853_dense(dynamics_, st_.y_prev, st_.h_last, dop853_);
+    dense853_ = dop853_dense([this](double t, const State& y) { return f_at(t, y); }, st_.t_prev,
+                             st_.y_prev, st_.h_last, dop853_);
     dense853_valid_ = true;
 }
 
@@ -182,7 +184,8 @@ State FlightStepper::state_at(double t) const {
     if (t <= st_.t_prev) return st_.y_prev;
     if (t >= st_.t) return st_.y;
     if (scenario_.method == Method::rk4)
-        return rk4_step(dynamics_, st_.y_prev, t - st_.t_prev);
+        return rk4_step([this](double s, const State& y) { return f_at(s, y); }, st_.t_prev,
+                        st_.y_prev, t - st_.t_prev);
     const double theta = (t - st_.t_prev) / st_.h_last;
     if (scenario_.method == Method::dopri5) return st_.dense.at(theta);
     ensure_dense853();
@@ -275,7 +278,7 @@ void FlightStepper::update_validity(double t0, const State& y0, const State& f0,
         // is found on the dense output by golden-section search (no further RHS evaluations).
         const Vec3 w = dynamics_.wind();
         // f(y1) is the FSAL stage of the step, except where a ground contact cut the step short.
-        const State f1 = st_.status == Status::landed ? dynamics_(y1) : st_.f;
+        const State f1 = st_.status == Status::landed ? f_at(t1, y1) : st_.f;
         const double p0 = (y0.tail<3>() - w).dot(f0.tail<3>());
         const double p1 = (y1.tail<3>() - w).dot(f1.tail<3>());
         if ((p0 < 0.0) != (p1 < 0.0)) {
@@ -288,21 +291,50 @@ void FlightStepper::update_validity(double t0, const State& y0, const State& f0,
             v.speed_max = std::max(v.speed_max, ue);
         }
     }
+    // Inside the fitted range means spin and speed both inside. Each changes at most once in a
+    // step; where one does, its crossing is located (spin in closed form, speed on the dense
+    // output), and the time inside is the overlap of the two "inside" intervals.
     const ValidityRange range = validity_range(scenario_);
-    const bool in0 = v.spin_in_range && speed_in(range, u0);
-    const bool in1 = v.spin_in_range && speed_in(range, u1);
-    if (!in0 && !in1) v.time_outside += t1 - t0;
-    if (in0 != in1) {
-        // The speed crosses a bound of the fitted range inside the step: find when.
-        const double u_out = in0 ? u1 : u0;
+    const bool spin0 = spin_in_range_at(t0), spin1 = spin_in_range_at(t1);
+    const bool speed0 = speed_in(range, u0), speed1 = speed_in(range, u1);
+    v.spin_in_range = v.spin_in_range && spin1;
+    auto inside = [&](bool ok0, bool ok1, double tc, double& lo, double& hi) {
+        if (ok0 && ok1) return;
+        if (!ok0 && !ok1) lo = hi;  // empty
+        else if (ok0) hi = std::min(hi, tc);
+        else lo = std::max(lo, tc);
+    };
+    double lo = t0, hi = t1;
+    if (spin0 != spin1) {
+        const double s0 = v.spin_rpm * dynamics_.spin_factor(t0 - st_.t_start);
+        const double bound = spin0 ? range.spin_min : range.spin_max;  // decay only lowers the spin
+        const double tc = t0 + std::log(s0 / bound) / scenario_.spin_decay;
+        inside(spin0, spin1, std::clamp(tc, t0, t1), lo, hi);
+    } else {
+        inside(spin0, spin1, t0, lo, hi);
+    }
+    if (speed0 != speed1) {
+        const double u_out = speed0 ? u1 : u0;
         const double bound = u_out > range.speed_max ? range.speed_max : range.speed_min;
         if (adaptive) prepare_dense();
         const double tc = brent_root([&](double t) { return air_speed_at(t) - bound; }, t0, t1,
                                      u0 - bound, u1 - bound);
-        v.time_outside += in0 ? t1 - tc : tc - t0;
-        if (in0 && std::isnan(v.first_exit)) v.first_exit = tc;
+        inside(speed0, speed1, tc, lo, hi);
+    } else {
+        inside(speed0, speed1, t0, lo, hi);
     }
-    if (!in0 && !in1 && std::isnan(v.first_exit)) v.first_exit = t0;
+    const double time_inside = std::max(0.0, hi - lo);
+    v.time_outside += (t1 - t0) - time_inside;
+    const bool in0 = spin0 && speed0;
+    if (in0 && (time_inside < t1 - t0) && std::isnan(v.first_exit)) v.first_exit = hi;
+    if (!in0 && std::isnan(v.first_exit)) v.first_exit = t0;
+}
+
+bool FlightStepper::spin_in_range_at(double t) const {
+    const ValidityRange range = validity_range(scenario_);
+    if (!range.bounded) return true;
+    const double rpm = st_.validity.spin_rpm * dynamics_.spin_factor(t - st_.t_start);
+    return rpm >= range.spin_min && rpm <= range.spin_max;
 }
 
 void FlightStepper::prepare_dense() {
@@ -378,7 +410,7 @@ FlightResult simulate(const Scenario& s, double output_step, const std::vector<P
     auto record = [&](double t, const State& y) {
         r.t.push_back(t);
         r.y.push_back(y);
-        r.coefficients.push_back(stepper.dynamics().coefficients_at(y));
+        r.coefficients.push_back(stepper.dynamics().coefficients_at(t - stepper.state().t_start, y));
     };
     const double t0 = stepper.state().t;
     record(t0, stepper.state().y);

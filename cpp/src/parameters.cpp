@@ -86,6 +86,8 @@ const std::vector<ParameterInfo>& parameter_table() {
          &Scenario::spin_axis_y},
         {"spin_axis_z", "1", "spin axis, z component", -inf, inf, false, false,
          &Scenario::spin_axis_z},
+        {"spin_decay", "1/s", "spin decay rate: omega = omega0 exp(-spin_decay t); 0: constant spin",
+         0, inf, true, false, &Scenario::spin_decay},
         {"net_x", "m", "distance from the launch point to the net plane", 0, inf, false, false,
          &Scenario::net_x},
         {"net_height", "m", "height of the net top", 0, inf, true, false, &Scenario::net_height},

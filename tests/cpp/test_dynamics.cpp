@@ -25,7 +25,7 @@ TEST_CASE("2D reduction equals the Gander & Hrebicek equations term by term") {
         const double r = v / w;
         const double cd = 0.508 + std::pow(s.stepanek_k + 4.196 * std::pow(r, 2.5), -0.4);
         const double cl = 1.0 / (2.022 + 0.981 * r);
-        const State dy = f(state(vx, 0.0, vz));
+        const State dy = f(0.0, state(vx, 0.0, vz));
         CHECK_CLOSE(dy[0], vx, 0.0);
         CHECK_CLOSE(dy[2], vz, 0.0);
         CHECK_CLOSE(dy[3], -cd * k * v * vx + eta * cl * k * v * vz, 1e-13);
@@ -38,7 +38,7 @@ TEST_CASE("2D reduction equals the Gander & Hrebicek equations term by term") {
 Vec3 magnus(Scenario s, const State& y) {
     Scenario no_lift = s;
     no_lift.cl_scale = 0.0;
-    return Dynamics(s)(y).tail<3>() - Dynamics(no_lift)(y).tail<3>();
+    return Dynamics(s)(0.0, y).tail<3>() - Dynamics(no_lift)(0.0, y).tail<3>();
 }
 
 TEST_CASE("Magnus force: topspin down, backspin up, sidespin sideways") {
@@ -87,13 +87,30 @@ TEST_CASE("wind enters through the air-relative velocity") {
     // A ball moving with (v + wind) through moving air feels what a ball moving at v in still air does.
     const State moving = state(25.0, 1.0, 3.0);
     const State relative = state(20.0, 1.0, 4.0);
-    CHECK((Dynamics(s)(moving).tail<3>() - Dynamics(still)(relative).tail<3>()).norm() < 1e-14);
+    CHECK((Dynamics(s)(0.0, moving).tail<3>() - Dynamics(still)(0.0, relative).tail<3>()).norm() < 1e-14);
+}
+
+TEST_CASE("spin decay: at time t the ball flies as if launched with spin omega0 exp(-lambda t)") {
+    Scenario s;
+    s.spin = 3000.0;
+    s.spin_decay = 0.4;
+    const State y = state(22.0, 1.0, 3.0);
+    for (double t : {0.0, 0.3, 1.7}) {
+        Scenario frozen = s;
+        frozen.spin_decay = 0.0;
+        frozen.spin = s.spin * std::exp(-s.spin_decay * t);
+        const State a = Dynamics(s)(t, y), b = Dynamics(frozen)(0.0, y);
+        CHECK((a - b).norm() < 1e-13 * b.norm());
+    }
+    // Without decay the time does not matter.
+    s.spin_decay = 0.0;
+    CHECK(Dynamics(s)(5.0, y) == Dynamics(s)(0.0, y));
 }
 
 TEST_CASE("vacuum: gravity alone") {
     Scenario s;
     s.density = 0.0;
-    const State dy = Dynamics(s)(state(20.0, 3.0, 1.0));
+    const State dy = Dynamics(s)(0.0, state(20.0, 3.0, 1.0));
     CHECK(dy[3] == 0.0 && dy[4] == 0.0 && dy[5] == -s.gravity);
 }
 

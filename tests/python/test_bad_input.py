@@ -13,7 +13,7 @@ import spinflight
 NUMERIC = (
     "mass", "diameter", "density", "gravity", "wind_x", "wind_y", "wind_z", "cd", "cl",
     "stepanek_k", "cd_scale", "cl_scale", "speed", "angle", "azimuth", "height", "spin",
-    "spin_axis_x", "spin_axis_y", "spin_axis_z", "net_x", "net_height", "baseline_x", "step",
+    "spin_axis_x", "spin_axis_y", "spin_axis_z", "spin_decay", "net_x", "net_height", "baseline_x", "step",
     "rtol", "atol", "max_time",
 )
 NON_FINITE = {"nan": math.nan, "inf": math.inf, "-inf": -math.inf}

@@ -32,14 +32,17 @@ class Dynamics {
 public:
     explicit Dynamics(const Scenario& s);
 
-    // Air-relative quantities at a state: |u| and the coefficients in use.
+    // Air-relative quantities at a state: |u| and the coefficients in use, t seconds after launch.
     double air_speed(const State& y) const { return (y.tail<3>() - wind_).norm(); }
-    Coefficients coefficients_at(const State& y) const {
-        return spinflight::coefficients(scenario_, air_speed(y), surface_speed_);
+    Coefficients coefficients_at(double t, const State& y) const {
+        return spinflight::coefficients(scenario_, air_speed(y), surface_speed(t));
     }
+    // Spin decays as exp(-spin_decay t); the spin axis, and so the Magnus direction, stays put.
+    double spin_factor(double t) const { return decay_ > 0.0 ? std::exp(-decay_ * t) : 1.0; }
+    double surface_speed(double t) const { return surface_speed_ * spin_factor(t); }
 
-    // dy/dt.
-    State operator()(const State& y) const {
+    // dy/dt at t seconds after launch.
+    State operator()(double t, const State& y) const {
         const Vec3 u = y.tail<3>() - wind_;
         const double uu = u.squaredNorm();
         State dy;
@@ -48,7 +51,9 @@ public:
         if (uu > 0.0 && k_ > 0.0) {
             const double v = std::sqrt(uu);
             Coefficients c;
-            if (stepanek_ && surface_speed_ > 0.0) {
+            if (decay_ > 0.0) {
+                c = spinflight::coefficients(scenario_, v, surface_speed(t));
+            } else if (stepanek_ && surface_speed_ > 0.0) {
                 // Štěpánek with 1/w and w^(-5/2) precomputed: r = v/w, r^(5/2) = v^2 sqrt(v) w^(-5/2).
                 const double r = v * inv_surface_speed_;
                 const double r52 = uu * std::sqrt(v) * inv_surface_speed_52_;
@@ -72,7 +77,7 @@ public:
     double k() const { return k_; }
     const Vec3& omega() const { return omega_; }
     const Vec3& wind() const { return wind_; }
-    double surface_speed() const { return surface_speed_; }
+    double launch_surface_speed() const { return surface_speed_; }
     void set_wind(const Vec3& wind) { wind_ = wind; }
 
 private:
@@ -85,6 +90,7 @@ private:
     bool stepanek_;
     double stepanek_k_, cd_scale_, cl_scale_;
     double inv_surface_speed_, inv_surface_speed_52_;
+    double decay_;  // 1/s
 };
 
 }  // namespace spinflight

@@ -109,10 +109,13 @@ public:
     double net_top() const { return net_top_; }
 
 private:
-    State rhs(const State& y) {
+    // f at absolute time t (the dynamics count time from the launch at t_start).
+    State rhs(double t, const State& y) {
         ++st_.rhs_evaluations;
-        return dynamics_(y);
+        return dynamics_(t - st_.t_start, y);
     }
+    State f_at(double t, const State& y) const { return dynamics_(t - st_.t_start, y); }
+    bool spin_in_range_at(double t) const;
     double initial_step();
     bool try_step(double& t1, State& y1);
     bool try_adaptive(double t0, double& t1, State& y1);

@@ -8,13 +8,13 @@
 
 namespace spinflight {
 
-// Classic fourth-order Runge–Kutta step of size h (the paper's RKM4; autonomous system).
+// Classic fourth-order Runge–Kutta step of size h from time t (the paper's RKM4). f(t, y).
 template <class F>
-State rk4_step(const F& f, const State& y, double h) {
-    const State k1 = f(y);
-    const State k2 = f(y + (0.5 * h) * k1);
-    const State k3 = f(y + (0.5 * h) * k2);
-    const State k4 = f(y + h * k3);
+State rk4_step(const F& f, double t, const State& y, double h) {
+    const State k1 = f(t, y);
+    const State k2 = f(t + 0.5 * h, y + (0.5 * h) * k1);
+    const State k3 = f(t + 0.5 * h, y + (0.5 * h) * k2);
+    const State k4 = f(t + h, y + h * k3);
     return y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 }
 
@@ -35,8 +35,8 @@ struct DormandPrinceStep {
 };
 
 template <class F>
-DormandPrinceStep dormand_prince_step(const F& f, const State& y0, const State& f0, double h,
-                                      double rtol, double atol) {
+DormandPrinceStep dormand_prince_step(const F& f, double t, const State& y0, const State& f0,
+                                      double h, double rtol, double atol) {
     constexpr double a21 = 1.0 / 5.0;
     constexpr double a31 = 3.0 / 40.0, a32 = 9.0 / 40.0;
     constexpr double a41 = 44.0 / 45.0, a42 = -56.0 / 15.0, a43 = 32.0 / 9.0;
@@ -55,14 +55,14 @@ DormandPrinceStep dormand_prince_step(const F& f, const State& y0, const State& 
                      d6 = -1453857185.0 / 822651844.0, d7 = 69997945.0 / 29380423.0;
 
     const State& k1 = f0;
-    const State k2 = f(y0 + h * (a21 * k1));
-    const State k3 = f(y0 + h * (a31 * k1 + a32 * k2));
-    const State k4 = f(y0 + h * (a41 * k1 + a42 * k2 + a43 * k3));
-    const State k5 = f(y0 + h * (a51 * k1 + a52 * k2 + a53 * k3 + a54 * k4));
-    const State k6 = f(y0 + h * (a61 * k1 + a62 * k2 + a63 * k3 + a64 * k4 + a65 * k5));
+    const State k2 = f(t + 0.2 * h, y0 + h * (a21 * k1));
+    const State k3 = f(t + 0.3 * h, y0 + h * (a31 * k1 + a32 * k2));
+    const State k4 = f(t + 0.8 * h, y0 + h * (a41 * k1 + a42 * k2 + a43 * k3));
+    const State k5 = f(t + (8.0 / 9.0) * h, y0 + h * (a51 * k1 + a52 * k2 + a53 * k3 + a54 * k4));
+    const State k6 = f(t + h, y0 + h * (a61 * k1 + a62 * k2 + a63 * k3 + a64 * k4 + a65 * k5));
     DormandPrinceStep out;
     out.y1 = y0 + h * (b1 * k1 + b3 * k3 + b4 * k4 + b5 * k5 + b6 * k6);
-    out.f1 = f(out.y1);
+    out.f1 = f(t + h, out.y1);
     const State& k7 = out.f1;
 
     const State err = h * (e1 * k1 + e3 * k3 + e4 * k4 + e5 * k5 + e6 * k6 + e7 * k7);
@@ -223,14 +223,14 @@ inline State dop853_combine(const State& y0, double h, const dop853::Row& row, c
 }
 
 template <class F>
-Dop853Step dop853_step(const F& f, const State& y0, const State& f0, double h, double rtol,
-                       double atol) {
+Dop853Step dop853_step(const F& f, double t, const State& y0, const State& f0, double h,
+                       double rtol, double atol) {
     using namespace dop853;
     Dop853Step out;
     out.k[0] = f0;
-    for (int i = 1; i < stages; ++i) out.k[i] = f(dop853_combine(y0, h, a[i], out.k, i));
+    for (int i = 1; i < stages; ++i) out.k[i] = f(t + c[i] * h, dop853_combine(y0, h, a[i], out.k, i));
     out.y1 = dop853_combine(y0, h, a[12], out.k, stages);
-    out.f1 = f(out.y1);
+    out.f1 = f(t + h, out.y1);
     out.k[12] = out.f1;
 
     // Error: err5 = sum e5_j k_j; err3 = sum (b_j - bhat_j) k_j with b - bhat nonzero where the
@@ -269,11 +269,11 @@ struct Dop853Dense {
 };
 
 template <class F>
-Dop853Dense dop853_dense(const F& f, const State& y0, double h, const Dop853Step& step) {
+Dop853Dense dop853_dense(const F& f, double t, const State& y0, double h, const Dop853Step& step) {
     using namespace dop853;
     State k[16];
     for (int j = 0; j < 13; ++j) k[j] = step.k[j];
-    for (int i = 13; i < 16; ++i) k[i] = f(dop853_combine(y0, h, a[i], k, i));
+    for (int i = 13; i < 16; ++i) k[i] = f(t + c[i] * h, dop853_combine(y0, h, a[i], k, i));
     Dop853Dense out;
     out.y0 = y0;
     const State dy = step.y1 - y0;

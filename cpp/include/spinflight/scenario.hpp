@@ -37,6 +37,9 @@ struct Scenario {
     double spin = 3200.0;      // rpm; + is topspin about the default axis
     // Spin axis; all zero selects the topspin axis z_hat x (launch direction).
     double spin_axis_x = 0.0, spin_axis_y = 0.0, spin_axis_z = 0.0;
+    // Spin decay rate (1/s): omega(t) = omega0 exp(-spin_decay t), t from launch; 0 keeps the
+    // spin constant (the paper's model).
+    double spin_decay = 0.0;
     // Court
     Contact contact = Contact::surface;
     double net_x = 11.885;     // m

@@ -61,7 +61,7 @@ def _help(name: str) -> str:
 
 # Options that every model-running subcommand takes, by Python keyword.
 _BALL = ("mass", "diameter", "density", "gravity")
-_AERO = ("cd", "cl", "stepanek_k", "cd_scale", "cl_scale")
+_AERO = ("cd", "cl", "stepanek_k", "cd_scale", "cl_scale", "spin_decay")
 _COURT = ("net_x", "net_height", "baseline_x")
 _SOLVER = ("step", "rtol", "atol", "max_time")
 _LAUNCH = ("speed", "angle", "height", "spin", "azimuth")
