@@ -195,3 +195,21 @@ def test_batch_huge_thread_count_raises_value_error():
     (TypeError) instead of a ValueError naming threads (or being capped)."""
     with pytest.raises(ValueError, match="threads"):
         sf.simulate_batch(speed=[20.0, 21.0], threads=2**40)
+
+
+@pytest.mark.xfail(strict=True, reason="batch scalars validated against preset values of the column parameters")
+@pytest.mark.parametrize(
+    "params",
+    [dict(net_x=30.0, baseline_x=[40.0, 50.0]), dict(height=0.02, diameter=[0.03, 0.035])],
+)
+def test_batch_scalar_valid_with_its_columns(params):
+    """python/spinflight/simulation.py:437 (simulate_batch): ``make_scenario(preset, **scalars)``
+    runs the cross-parameter checks (baseline_x > net_x, height >= contact height) with the
+    preset's values for the parameters given as columns, so a batch whose every row is valid is
+    refused with a ValueError about the preset's baseline_x = 23.77 m / diameter 0.063 m.
+    Each row run alone with simulate() lands."""
+    b = sf.simulate_batch(**params)
+    assert b.errors == {} and np.all(b.status == 1)
+    for i in range(2):
+        row = {k: (v[i] if isinstance(v, list) else v) for k, v in params.items()}
+        assert b.landing.x[i] == sf.simulate(**row).landing.x
