@@ -67,11 +67,11 @@ void register_batch(py::module_& m) {
             } else {
                 // The batch runs on its own threads; this thread reports progress every 0.1 s.
                 std::atomic<std::size_t> done{0};
-                std::atomic<bool> finished{false};
+                std::atomic<bool> finished{false}, cancel{false};
                 std::exception_ptr failure;
                 std::thread runner([&]() {
                     try {
-                        report = run_batch(base, cols, o, threads, &done);
+                        report = run_batch(base, cols, o, threads, &done, &cancel);
                     } catch (...) {
                         failure = std::current_exception();
                     }
@@ -87,7 +87,9 @@ void register_batch(py::module_& m) {
                         try {
                             progress(done.load(), static_cast<std::size_t>(rows));
                         } catch (py::error_already_set& e) {
+                            // A failing callback (or Ctrl-C in it) stops the batch early.
                             callback_error.emplace(std::move(e));
+                            cancel = true;
                         }
                     }
                 }

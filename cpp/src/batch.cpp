@@ -72,11 +72,13 @@ void write_invalid(const BatchOutput& out, std::size_t i) {
 }  // namespace
 
 BatchReport run_batch(const Scenario& base, const std::vector<BatchColumn>& columns,
-                      const BatchOutput& out, unsigned threads, std::atomic<std::size_t>* done) {
+                      const BatchOutput& out, unsigned threads, std::atomic<std::size_t>* done,
+                      const std::atomic<bool>* cancel) {
     BatchReport report;
     report.rows = batch_rows(columns);
-    for (std::size_t k = 1; out.samples != nullptr && k < out.sample_count; ++k) {
-        if (!(out.sample_times[k] >= out.sample_times[k - 1]))
+    for (std::size_t k = 0; out.samples != nullptr && k < out.sample_count; ++k) {
+        if (!std::isfinite(out.sample_times[k]) ||
+            (k > 0 && !(out.sample_times[k] >= out.sample_times[k - 1])))
             throw InvalidParameter("sample_times", "sample_times must be finite and non-decreasing");
     }
     std::vector<ResolvedColumn> resolved;
@@ -95,6 +97,7 @@ BatchReport run_batch(const Scenario& base, const std::vector<BatchColumn>& colu
     std::mutex error_mutex;
     auto worker = [&]() {
         for (;;) {
+            if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) return;
             const std::size_t begin = next.fetch_add(chunk);
             if (begin >= report.rows) return;
             const std::size_t end = std::min(report.rows, begin + chunk);

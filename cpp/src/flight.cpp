@@ -47,6 +47,9 @@ FlightStepper::FlightStepper(const Scenario& s, double t_start, std::vector<Plan
         }
         p.normal /= n;
     }
+    if (!std::isfinite(t_start))
+        throw InvalidParameter("t_start", "t_start = " + std::to_string(t_start) +
+                                              " s is not allowed: the start time must be finite");
     st_.t_start = st_.t_prev = st_.t = t_start;
     st_.y_prev = st_.y = initial_state(s);
     st_.f = dynamics_(0.0, st_.y);
@@ -98,7 +101,8 @@ bool FlightStepper::try_step(double& t1, State& y1) {
     if (scenario_.method == Method::rk4) {
         // The grid is anchored at the start time: t_n = t_start + n h, never accumulated.
         const double h = scenario_.step;
-        t1 = st_.t_start + static_cast<double>(st_.steps + 1) * h;
+        // The last step stops at the time limit, like the adaptive methods' last step.
+        t1 = std::min(st_.t_start + static_cast<double>(st_.steps + 1) * h, time_limit());
         st_.h_last = t1 - t0;
         y1 = rk4_step([this](double t, const State& y) { return rhs(t, y); }, t0, st_.y, st_.h_last);
         return true;
@@ -123,8 +127,11 @@ bool FlightStepper::try_adaptive(double t0, double& t1, State& y1) {
     // most 3x per step, Dormand-Prince 5(4) 5x either way.
     const double order = dop ? 8.0 : 5.0, shrink = dop ? 1.0 / 3.0 : 0.2, grow = dop ? 6.0 : 5.0;
     auto f = [this](double t, const State& y) { return rhs(t, y); };
-    // Never step past the time limit, so a flight that does not land stops at max_time.
-    double h = std::min(st_.h_next, st_.t_start + scenario_.max_time - t0);
+    // Never step past the time limit, so a flight that does not land stops at max_time; a step
+    // that reaches it ends exactly on it (t0 + (limit - t0) may round below the limit).
+    const double limit = time_limit();
+    const bool to_limit = st_.h_next >= limit - t0;
+    double h = to_limit ? limit - t0 : st_.h_next;
     bool rejected = false;
     for (;;) {
         if (h < 64.0 * eps * std::max(1.0, std::abs(t0))) {
@@ -149,7 +156,7 @@ bool FlightStepper::try_adaptive(double t0, double& t1, State& y1) {
         st_.h_next = h * (rejected ? std::min(1.0, step_factor(error, order, shrink, grow))
                                    : step_factor(error, order, shrink, grow));
         st_.h_last = h;
-        t1 = t0 + h;
+        t1 = (to_limit && !rejected) ? limit : t0 + h;
         if (dop) {
             y1 = d8.y1;
             st_.f = d8.f1;
@@ -194,7 +201,7 @@ State FlightStepper::state_at(double t) const {
 
 void FlightStepper::step() {
     if (finished()) return;
-    if (st_.t - st_.t_start >= scenario_.max_time) {
+    if (st_.t >= time_limit()) {
         st_.status = Status::max_time_reached;
         return;
     }
@@ -230,7 +237,15 @@ void FlightStepper::locate_events(double t1, const State& y1) {
                            (y0[0] < net_x && y1[0] >= net_x);
     if (any_event) prepare_dense();
     if ((g0 >= 0.0 && g1 < 0.0) || (g0 > 0.0 && g1 == 0.0)) {
-        t_end = locate(2, ground_, g0, g1);
+        if (g0 == 0.0 && y0[5] > 0.0) {
+            // Launched upwards from the ground and back down within this step: the contact is
+            // the root after the apex, not the launch point where g is also zero.
+            const double ta = locate(5, 0.0, y0[5], y1[5]);
+            t_end = brent_root([&](double t) { return state_at(t)[2] - ground_; }, ta, t1,
+                               state_at(ta)[2] - ground_, g1);
+        } else {
+            t_end = locate(2, ground_, g0, g1);
+        }
         State yl = state_at(t_end);
         yl[2] = ground_;  // the root is exact to rounding; state the contact height exactly
         st_.landing = {true, t_end, yl};
@@ -272,10 +287,12 @@ void FlightStepper::update_validity(double t0, const State& y0, const State& f0,
     v.speed_max = std::max(v.speed_max, u1);
     if (!v.bounded) return;
     const bool adaptive = scenario_.method != Method::rk4;
+    // Long adaptive steps can hide the slowest (or fastest) point of the flight between their
+    // ends. d|u|/dt has the sign of u.a; where it changes sign inside the step, the extremum is
+    // found on the dense output by golden-section search. (RK4 steps are short: the paper's 1 ms.)
+    bool has_extremum = false;
+    double te = t0, ue = u0;
     if (adaptive) {
-        // Long adaptive steps can hide the slowest (or fastest) point of the flight between their
-        // ends. d|u|/dt has the sign of u.a; where it changes sign inside the step, the extremum
-        // is found on the dense output by golden-section search (no further RHS evaluations).
         const Vec3 w = dynamics_.wind();
         // f(y1) is the FSAL stage of the step, except where a ground contact cut the step short.
         const State f1 = st_.status == Status::landed ? f_at(t1, y1) : st_.f;
@@ -284,50 +301,68 @@ void FlightStepper::update_validity(double t0, const State& y0, const State& f0,
         if ((p0 < 0.0) != (p1 < 0.0)) {
             prepare_dense();
             const double sign = p0 < 0.0 ? 1.0 : -1.0;  // +1: a minimum, -1: a maximum
-            const double te = golden_section_minimum(
-                [&](double t) { return sign * air_speed_at(t); }, t0, t1);
-            const double ue = air_speed_at(te);
+            te = golden_section_minimum([&](double t) { return sign * air_speed_at(t); }, t0, t1);
+            ue = air_speed_at(te);
+            has_extremum = true;
             v.speed_min = std::min(v.speed_min, ue);
             v.speed_max = std::max(v.speed_max, ue);
         }
     }
-    // Inside the fitted range means spin and speed both inside. Each changes at most once in a
-    // step; where one does, its crossing is located (spin in closed form, speed on the dense
-    // output), and the time inside is the overlap of the two "inside" intervals.
     const ValidityRange range = validity_range(scenario_);
-    const bool spin0 = spin_in_range_at(t0), spin1 = spin_in_range_at(t1);
+    v.spin_in_range = v.spin_in_range && spin_in_range_at(t1);
+
+    // The spin is inside the fitted range on one interval of time [spin_lo, spin_hi] (it only
+    // decays), known in closed form.
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    double spin_lo = -inf, spin_hi = inf;
+    const double s0 = v.spin_rpm, lambda = scenario_.spin_decay;
+    if (s0 < range.spin_min || (lambda == 0.0 && s0 > range.spin_max)) {
+        spin_lo = inf;  // never inside
+    } else if (lambda > 0.0) {
+        if (s0 > range.spin_max) spin_lo = st_.t_start + std::log(s0 / range.spin_max) / lambda;
+        spin_hi = st_.t_start + std::log(s0 / range.spin_min) / lambda;
+    }
+
+    // The speed is inside or outside on pieces of the step between its crossings of the bounds,
+    // located on the step's interpolant (on both sides of an interior extremum).
+    double cuts[8];
+    int n = 0;
+    cuts[n++] = t0;
     const bool speed0 = speed_in(range, u0), speed1 = speed_in(range, u1);
-    v.spin_in_range = v.spin_in_range && spin1;
-    auto inside = [&](bool ok0, bool ok1, double tc, double& lo, double& hi) {
-        if (ok0 && ok1) return;
-        if (!ok0 && !ok1) lo = hi;  // empty
-        else if (ok0) hi = std::min(hi, tc);
-        else lo = std::max(lo, tc);
-    };
-    double lo = t0, hi = t1;
-    if (spin0 != spin1) {
-        const double s0 = v.spin_rpm * dynamics_.spin_factor(t0 - st_.t_start);
-        const double bound = spin0 ? range.spin_min : range.spin_max;  // decay only lowers the spin
-        const double tc = t0 + std::log(s0 / bound) / scenario_.spin_decay;
-        inside(spin0, spin1, std::clamp(tc, t0, t1), lo, hi);
-    } else {
-        inside(spin0, spin1, t0, lo, hi);
-    }
-    if (speed0 != speed1) {
-        const double u_out = speed0 ? u1 : u0;
-        const double bound = u_out > range.speed_max ? range.speed_max : range.speed_min;
+    if (speed0 != speed1 || (has_extremum && speed_in(range, ue) != speed0)) {
         if (adaptive) prepare_dense();
-        const double tc = brent_root([&](double t) { return air_speed_at(t) - bound; }, t0, t1,
-                                     u0 - bound, u1 - bound);
-        inside(speed0, speed1, tc, lo, hi);
-    } else {
-        inside(speed0, speed1, t0, lo, hi);
+        const double ends[3][2] = {{t0, u0}, {te, ue}, {t1, u1}};
+        for (int k = 0; k < 2; ++k) {
+            const double a = ends[has_extremum ? k : 2 * k][0], ua = ends[has_extremum ? k : 2 * k][1];
+            const double b = ends[has_extremum ? k + 1 : 2][0], ub = ends[has_extremum ? k + 1 : 2][1];
+            for (double bound : {range.speed_min, range.speed_max}) {
+                if ((ua - bound) * (ub - bound) < 0.0)
+                    cuts[n++] = brent_root([&](double t) { return air_speed_at(t) - bound; }, a, b,
+                                           ua - bound, ub - bound);
+            }
+            if (!has_extremum) break;
+        }
+        for (int i = 2; i < n; ++i)  // at most four crossings: insertion sort
+            for (int j = i; j > 1 && cuts[j] < cuts[j - 1]; --j) std::swap(cuts[j], cuts[j - 1]);
     }
-    const double time_inside = std::max(0.0, hi - lo);
+    cuts[n++] = t1;
+
+    double time_inside = 0.0;
+    double exit = std::numeric_limits<double>::quiet_NaN();  // first time outside in this step
+    for (int k = 0; k + 1 < n; ++k) {
+        const double a = cuts[k], b = cuts[k + 1];
+        const bool speed_ok = n == 2 ? speed0 : speed_in(range, air_speed_at(0.5 * (a + b)));
+        const double lo = std::max(a, spin_lo), hi = std::min(b, spin_hi);
+        const bool any_inside = speed_ok && hi > lo;
+        if (any_inside) time_inside += hi - lo;
+        if (std::isnan(exit)) {
+            if (!any_inside) exit = a;
+            else if (lo > a) exit = a;
+            else if (hi < b) exit = hi;
+        }
+    }
     v.time_outside += (t1 - t0) - time_inside;
-    const bool in0 = spin0 && speed0;
-    if (in0 && (time_inside < t1 - t0) && std::isnan(v.first_exit)) v.first_exit = hi;
-    if (!in0 && std::isnan(v.first_exit)) v.first_exit = t0;
+    if (std::isnan(v.first_exit) && !std::isnan(exit)) v.first_exit = exit;
 }
 
 bool FlightStepper::spin_in_range_at(double t) const {
@@ -338,10 +373,8 @@ bool FlightStepper::spin_in_range_at(double t) const {
 }
 
 void FlightStepper::prepare_dense() {
-    if (scenario_.method == Method::adaptive && !dense853_valid_) {
-        ensure_dense853();  // three more stages, only in steps that need the interpolant
-        st_.rhs_evaluations += 3;
-    }
+    // Three more stages, only in steps that need the interpolant (counted by f_at).
+    if (scenario_.method == Method::adaptive) ensure_dense853();
 }
 
 void FlightStepper::advance_to(double t) {
@@ -407,7 +440,13 @@ std::string describe_end(const Scenario& s, const StepperState& st) {
 FlightResult simulate(const Scenario& s, double output_step, const std::vector<Plane>& planes) {
     FlightStepper stepper(s, 0.0, planes);
     FlightResult r;
+    constexpr std::size_t max_samples = 10000000;
     auto record = [&](double t, const State& y) {
+        if (r.t.size() >= max_samples) {
+            throw InvalidParameter("output_step", "output_step = " + std::to_string(output_step) +
+                                                      " s would give more than 10 million samples;"
+                                                      " choose a larger output_step");
+        }
         r.t.push_back(t);
         r.y.push_back(y);
         r.coefficients.push_back(stepper.dynamics().coefficients_at(t - stepper.state().t_start, y));
@@ -422,9 +461,10 @@ FlightResult simulate(const Scenario& s, double output_step, const std::vector<P
         r.coefficients.reserve(expected + 2);
     }
     while (!stepper.finished()) {
+        const std::int64_t before = stepper.state().steps;
         stepper.step();
         const StepperState& st = stepper.state();
-        if (st.steps == 0) break;
+        if (st.steps == before) break;  // this call only ended the flight (max_time, a failure)
         if (output_step > 0.0) {
             for (;;) {
                 const double ts = t0 + static_cast<double>(next_sample) * output_step;
@@ -432,18 +472,21 @@ FlightResult simulate(const Scenario& s, double output_step, const std::vector<P
                 record(ts, stepper.state_at(ts));
                 ++next_sample;
             }
-            const double ts = t0 + static_cast<double>(next_sample) * output_step;
-            if (ts == st.t) ++next_sample;
-            if (ts == st.t || stepper.finished()) record(st.t, st.y);
+            if (t0 + static_cast<double>(next_sample) * output_step == st.t) {
+                ++next_sample;
+                record(st.t, st.y);
+            }
         } else {
             record(st.t, st.y);
         }
     }
+    // The end of the flight (the located contact, or the last state) is always the last sample.
     const StepperState& st = stepper.state();
+    if (r.t.back() < st.t) record(st.t, st.y);
     r.status = st.status;
     r.message = describe_end(s, st);
     r.steps = st.steps;
-    r.rhs_evaluations = st.rhs_evaluations;
+    r.rhs_evaluations = stepper.rhs_evaluations();
     r.landing = st.landing;
     r.apex = st.apex;
     r.net = st.net;

@@ -65,7 +65,10 @@ def flatten(params: Mapping[str, Any]) -> dict[str, Any]:
         if value is None:
             continue
         if name in VECTORS:
-            components = list(value) if not isinstance(value, str) else []
+            try:
+                components = list(value) if not isinstance(value, str) else []
+            except TypeError:  # a single number
+                components = []
             if len(components) != 3:
                 raise ValueError(f"{name} = {value!r} must have three components (x, y, z)")
             for key, v in zip(VECTORS[name], components):
@@ -77,8 +80,13 @@ def flatten(params: Mapping[str, Any]) -> dict[str, Any]:
     return flat
 
 
-def make_scenario(preset: str | None = "paper", **params: Any) -> _core.Scenario:
-    """A validated scenario: the preset (default ``paper``), then every given parameter."""
+def make_scenario(preset: str | None = "paper", *, validate: bool = True, **params: Any) -> _core.Scenario:
+    """A validated scenario: the preset (default ``paper``), then every given parameter.
+
+    Every value is checked against its range as it is set; ``validate=False`` skips only the
+    checks that involve two parameters (e.g. launch height against the contact height), for a
+    base that a batch completes row by row.
+    """
     scenario = _core.Scenario.preset(preset) if preset is not None else _core.Scenario()
     for name, value in flatten(params).items():
         if name in CHOICES:
@@ -90,7 +98,8 @@ def make_scenario(preset: str | None = "paper", **params: Any) -> _core.Scenario
             scenario.set_choice(name, value)
         else:
             scenario.set(name, _number(name, value))
-    scenario.validate()
+    if validate:
+        scenario.validate()
     return scenario
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import math
+import numbers
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -85,9 +86,13 @@ class PlaneCrossing(Event):
 
 def _planes(planes: Any) -> list[tuple[tuple[float, ...], tuple[float, ...]]]:
     """Planes as (point, normal): a number X is the vertical plane x = X (normal +x)."""
+    if planes is None:
+        return []
+    if isinstance(planes, (str, bytes, numbers.Number)) or not hasattr(planes, "__iter__"):
+        raise ValueError(f"planes = {planes!r} must be a list of planes (numbers X or (point, normal) pairs)")
     out = []
-    for i, plane in enumerate(planes or ()):
-        if isinstance(plane, (int, float)) and not isinstance(plane, bool):
+    for i, plane in enumerate(planes):
+        if isinstance(plane, numbers.Real) and not isinstance(plane, (bool, np.bool_)):
             point, normal = (float(plane), 0.0, 0.0), (1.0, 0.0, 0.0)
         else:
             try:
@@ -307,8 +312,11 @@ def simulate(
     within ``max_time``.
     """
     scenario = make_scenario(preset, **params)
-    if output_step is not None and not (math.isfinite(output_step) and output_step > 0):
-        raise ValueError(f"output_step = {output_step!r} s is not allowed: it must be > 0 and finite")
+    if output_step is not None:
+        if isinstance(output_step, (bool, np.bool_)) or not isinstance(output_step, (int, float, np.number)):
+            raise ValueError(f"output_step = {output_step!r} is not a number of seconds")
+        if not (math.isfinite(output_step) and output_step > 0):
+            raise ValueError(f"output_step = {output_step!r} s is not allowed: it must be > 0 and finite")
     raw = _core.simulate(
         scenario, 0.0 if output_step is None else float(output_step), _planes(planes)
     )
@@ -382,6 +390,8 @@ class BatchResult:
         return STATUS_NAMES[int(self.status[row])]
 
 
+#: Most threads a batch may ask for.
+MAX_THREADS = 1024
 #: Batches at least this long show a progress bar by default (on a terminal).
 PROGRESS_ROWS = 200_000
 
@@ -429,14 +439,24 @@ def simulate_batch(
         if isinstance(value, str) or np.ndim(value) == 0:
             scalars[name] = value
         else:
-            arr = np.asarray(value, dtype=float)
+            raw_array = np.asarray(value)
+            if raw_array.dtype.kind not in "iuf":
+                raise ValueError(
+                    f"{name} must be numbers (one per launch), got an array of {raw_array.dtype}"
+                )
+            arr = raw_array.astype(float)
             if arr.ndim != 1:
                 raise ValueError(f"{name} must be a scalar or a 1-D array, got shape {arr.shape}")
             columns[name] = arr
-    # Scalars are checked once, up front: a bad scalar would fail every row.
-    base = make_scenario(preset, **scalars)
-    if threads is not None and (int(threads) != threads or threads < 1):
-        raise ValueError(f"threads = {threads!r} is not allowed: threads must be an integer >= 1")
+    # Scalars are range-checked once, up front (a bad scalar would fail every row); the checks
+    # that involve two parameters run per row in the core, where the columns are known.
+    base = make_scenario(preset, validate=False, **scalars)
+    if threads is not None and (
+        isinstance(threads, bool) or int(threads) != threads or not 1 <= threads <= MAX_THREADS
+    ):
+        raise ValueError(
+            f"threads = {threads!r} is not allowed: threads must be an integer in [1, {MAX_THREADS}]"
+        )
     times = None
     if sample_times is not None:
         times = np.ascontiguousarray(sample_times, dtype=float)

@@ -1,7 +1,6 @@
-"""Failing tests for behaviour found wrong in review of the core, the bindings and the adapter.
+"""Regression tests for behaviour found wrong in review of the core, the bindings and the adapter.
 
-Each test names the file and line at fault and is marked ``xfail(strict=True)``: the suite stays
-green until the fix lands, then the test turns red and its marker must be removed.
+Each test names the place that was at fault and why; all are fixed.
 """
 
 from __future__ import annotations
@@ -18,7 +17,6 @@ from spinflight.parameters import make_scenario
 G = 9.81
 
 
-@pytest.mark.xfail(strict=True, reason="ground launch: landing located at t = 0 when it falls in the first step")
 @pytest.mark.parametrize(
     "method, options",
     [("rk4", {"step": 0.1}), ("adaptive", {"rtol": 1e-3, "atol": 1e-3}), ("dopri5", {"rtol": 1e-3, "atol": 1e-3})],
@@ -41,7 +39,6 @@ def test_ground_launch_short_hop_lands_at_closed_form_time(method, options):
     assert r.apex is not None and r.apex.t == pytest.approx(vz / G, rel=1e-12)
 
 
-@pytest.mark.xfail(strict=True, reason="adaptive stepper with t_start != 0 ends as step_size_too_small at max_time")
 @pytest.mark.parametrize("method", ["adaptive", "dopri5"])
 def test_max_time_with_nonzero_start_time_reports_max_time_reached(method):
     """cpp/src/flight.cpp:127 (try_adaptive) against flight.cpp:197 (step).
@@ -58,7 +55,6 @@ def test_max_time_with_nonzero_start_time_reports_max_time_reached(method):
     assert f.t - 1000.3 == pytest.approx(0.05, abs=1e-9)
 
 
-@pytest.mark.xfail(strict=True, reason="rk4 reports a landing after max_time (the last step overshoots it)")
 def test_rk4_does_not_land_after_max_time():
     """cpp/src/flight.cpp:197 with the rk4 branch of try_step (flight.cpp:97-102).
 
@@ -72,7 +68,6 @@ def test_rk4_does_not_land_after_max_time():
         assert r.landing.t <= 0.8003
 
 
-@pytest.mark.xfail(strict=True, reason="speed dips out of the fit range and back inside one step: not counted")
 def test_validity_counts_speed_dip_inside_one_step():
     """cpp/src/flight.cpp:316-330 (update_validity).
 
@@ -90,7 +85,6 @@ def test_validity_counts_speed_dip_inside_one_step():
     assert loose.time_outside == pytest.approx(ref.time_outside, abs=0.01)
 
 
-@pytest.mark.xfail(strict=True, reason="spin decaying through the whole fit range in one step: inside time lost")
 def test_validity_spin_passing_through_range_in_one_step():
     """cpp/src/flight.cpp:308-315 (update_validity).
 
@@ -105,7 +99,6 @@ def test_validity_spin_passing_through_range_in_one_step():
     assert r.validity.time_outside == pytest.approx(r.landing.t - inside, abs=1e-9)
 
 
-@pytest.mark.xfail(strict=True, reason="dense-output stages built for samples are not counted in rhs_evaluations")
 def test_rhs_evaluations_count_dense_output_for_samples():
     """cpp/src/flight.cpp:228-236 (state_at -> ensure_dense853) vs prepare_dense (flight.cpp:340-344).
 
@@ -120,7 +113,6 @@ def test_rhs_evaluations_count_dense_output_for_samples():
     assert sampled.rhs_evaluations > plain.rhs_evaluations
 
 
-@pytest.mark.xfail(strict=True, reason="core simulate() repeats the last sample when the flight ends at max_time")
 @pytest.mark.parametrize("method", ["rk4", "adaptive", "dopri5"])
 @pytest.mark.parametrize("output_step", [0.0, 0.1])
 def test_core_simulate_samples_strictly_increasing_at_max_time(method, output_step):
@@ -134,7 +126,6 @@ def test_core_simulate_samples_strictly_increasing_at_max_time(method, output_st
     assert np.all(np.diff(r["t"]) > 0.0)
 
 
-@pytest.mark.xfail(strict=True, reason="FlightStepper accepts a non-finite t_start (adaptive run() never ends)")
 @pytest.mark.parametrize("t_start", [math.nan, math.inf])
 def test_flight_stepper_rejects_non_finite_start_time(t_start):
     """cpp/src/flight.cpp:50 (constructor) and bindings/register_flight.cpp (FlightStepper init).
@@ -148,14 +139,12 @@ def test_flight_stepper_rejects_non_finite_start_time(t_start):
         _core.FlightStepper(s, t_start)
 
 
-@pytest.mark.xfail(strict=True, reason="vector parameter given a number raises TypeError")
 def test_vector_parameter_number_raises_value_error():
     """python/spinflight/parameters.py:68 (flatten): list(5) raises TypeError, not ValueError."""
     with pytest.raises(ValueError, match="wind"):
         sf.simulate(wind=5)
 
 
-@pytest.mark.xfail(strict=True, reason="output_step of the wrong type: TypeError or accepted")
 @pytest.mark.parametrize("value", ["0.1", 1j, True])
 def test_output_step_bad_type_raises_value_error(value):
     """python/spinflight/simulation.py:310: math.isfinite on a str/complex raises TypeError, and
@@ -164,7 +153,6 @@ def test_output_step_bad_type_raises_value_error(value):
         sf.simulate(output_step=value)
 
 
-@pytest.mark.xfail(strict=True, reason="planes as a numpy array of X positions is rejected")
 def test_planes_numpy_array():
     """python/spinflight/simulation.py:89: ``planes or ()`` takes the truth value of an array
     (ValueError 'ambiguous'), so planes=np.array([5, 10]) fails where [5.0, 10.0] works."""
@@ -173,7 +161,6 @@ def test_planes_numpy_array():
     assert [c.t for c in r.crossings] == [c.t for c in ref.crossings]
 
 
-@pytest.mark.xfail(strict=True, reason="a numpy integer plane position is rejected")
 def test_planes_numpy_integer():
     """python/spinflight/simulation.py:90: isinstance(np.int64(5), (int, float)) is False, so the
     plane x = 5 given as a numpy integer is refused as 'not a number or a pair'."""
@@ -181,14 +168,12 @@ def test_planes_numpy_integer():
     assert [c.t for c in r.crossings] == [c.t for c in sf.simulate(planes=[5.0]).crossings]
 
 
-@pytest.mark.xfail(strict=True, reason="planes given as one number raises TypeError")
 def test_planes_number_raises_value_error():
     """python/spinflight/simulation.py:89: enumerate(5) raises TypeError, not ValueError."""
     with pytest.raises(ValueError, match="planes"):
         sf.simulate(planes=5)
 
 
-@pytest.mark.xfail(strict=True, reason="threads beyond unsigned range gives a pybind11 TypeError")
 def test_batch_huge_thread_count_raises_value_error():
     """python/spinflight/simulation.py:438 accepts any integer >= 1; bindings/register_batch.cpp
     takes ``unsigned``, so threads = 2**40 fails with 'incompatible function arguments'
@@ -197,7 +182,6 @@ def test_batch_huge_thread_count_raises_value_error():
         sf.simulate_batch(speed=[20.0, 21.0], threads=2**40)
 
 
-@pytest.mark.xfail(strict=True, reason="batch scalars validated against preset values of the column parameters")
 @pytest.mark.parametrize(
     "params",
     [dict(net_x=30.0, baseline_x=[40.0, 50.0]), dict(height=0.02, diameter=[0.03, 0.035])],

@@ -96,6 +96,9 @@ public:
 
     const StepperState& state() const { return st_; }
     const std::vector<PlaneCrossing>& crossings() const { return crossings_; }
+    // Every right-hand-side evaluation so far: the steps' stages plus those spent on
+    // interpolation (partial RK4 steps, DOP853 extension stages) and event location.
+    std::int64_t rhs_evaluations() const { return st_.rhs_evaluations + interpolant_evaluations_; }
     void restore(const StepperState& s) {
         st_ = s;
         dop853_valid_ = dense853_valid_ = false;  // rebuilt from y_prev and h_last when needed
@@ -114,9 +117,14 @@ private:
         ++st_.rhs_evaluations;
         return dynamics_(t - st_.t_start, y);
     }
-    State f_at(double t, const State& y) const { return dynamics_(t - st_.t_start, y); }
+    // The same for interpolation and event location (const: counted apart, see rhs_evaluations).
+    State f_at(double t, const State& y) const {
+        ++interpolant_evaluations_;
+        return dynamics_(t - st_.t_start, y);
+    }
     bool spin_in_range_at(double t) const;
     double initial_step();
+    double time_limit() const { return st_.t_start + scenario_.max_time; }
     bool try_step(double& t1, State& y1);
     bool try_adaptive(double t0, double& t1, State& y1);
     void ensure_dense853() const;
@@ -137,6 +145,7 @@ private:
     mutable Dop853Dense dense853_{};
     mutable bool dop853_valid_ = false;
     mutable bool dense853_valid_ = false;
+    mutable std::int64_t interpolant_evaluations_ = 0;
 };
 
 // A whole flight with its samples.
