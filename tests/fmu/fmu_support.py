@@ -55,3 +55,32 @@ def hermite(t: np.ndarray, ts: np.ndarray, ys: np.ndarray, dys: np.ndarray) -> n
     h01 = -2 * s**3 + 3 * s**2
     h11 = s**3 - s**2
     return h00 * ys[i] + h10 * h * dys[i] + h01 * ys[i + 1] + h11 * h * dys[i + 1]
+
+
+class Log:
+    """fmi2 callbacks (calloc/free and a logger) that keep the FMU's messages."""
+
+    def __init__(self) -> None:
+        from fmpy import calloc, free
+        from fmpy.fmi2 import (
+            fmi2CallbackAllocateMemoryTYPE,
+            fmi2CallbackFreeMemoryTYPE,
+            fmi2CallbackFunctions,
+            fmi2CallbackLoggerTYPE,
+        )
+
+        self.messages: list[tuple[int, str, str]] = []
+        self._logger = fmi2CallbackLoggerTYPE(self._log)
+        self._alloc = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._free = fmi2CallbackFreeMemoryTYPE(free)
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = self._logger
+        self.callbacks.allocateMemory = self._alloc
+        self.callbacks.freeMemory = self._free
+
+    def _log(self, env, name, status, category, message) -> None:
+        self.messages.append((status, category.decode(), message.decode()))
+
+    @property
+    def last(self) -> str:
+        return self.messages[-1][2] if self.messages else ""

@@ -24,18 +24,13 @@ import pytest
 import spinflight
 from spinflight import _core
 
-from fmu_support import native_parameters
+from fmu_support import Log, native_parameters
 
 fmpy = pytest.importorskip("fmpy")
-from fmpy import calloc, free  # noqa: E402
 from fmpy.fmi1 import FMICallException  # noqa: E402
 from fmpy.fmi2 import (  # noqa: E402
     FMU2Model,
     FMU2Slave,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
-    fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
 )
 
 HERE = Path(__file__).parent
@@ -173,27 +168,6 @@ def test_wind_input_matches_native_wind(fmu_file, wind):
     assert d["pos"] <= POS_TOL and d["vel"] <= VEL_TOL, d
     assert d["t"] <= LANDING_T_TOL and d["x"] <= LANDING_X_TOL and d["y"] <= LANDING_X_TOL, d
     assert abs(native.landing.x - still.landing.x) > 0.05  # the wind really acted
-
-
-class Log:
-    """Callbacks that keep the FMU's messages."""
-
-    def __init__(self) -> None:
-        self.messages: list[tuple[int, str, str]] = []
-        self._logger = fmi2CallbackLoggerTYPE(self._log)
-        self._alloc = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._free = fmi2CallbackFreeMemoryTYPE(free)
-        self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger = self._logger
-        self.callbacks.allocateMemory = self._alloc
-        self.callbacks.freeMemory = self._free
-
-    def _log(self, env, name, status, category, message) -> None:
-        self.messages.append((status, category.decode(), message.decode()))
-
-    @property
-    def last(self) -> str:
-        return self.messages[-1][2] if self.messages else ""
 
 
 class Model:

@@ -18,40 +18,16 @@ import pytest
 import spinflight
 
 fmpy = pytest.importorskip("fmpy")
-from fmpy import calloc, free  # noqa: E402
+from fmu_support import Log  # noqa: E402
 from fmpy.fmi1 import FMICallException  # noqa: E402
 from fmpy.fmi2 import (  # noqa: E402
     FMU2Slave,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
     fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
     fmi2LastSuccessfulTime,
     fmi2Terminated,
 )
 
 HERE = Path(__file__).parent
-
-
-class Log:
-    """Callbacks that keep the FMU's messages."""
-
-    def __init__(self) -> None:
-        self.messages: list[tuple[int, str, str]] = []
-        self._logger = fmi2CallbackLoggerTYPE(self._log)
-        self._alloc = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._free = fmi2CallbackFreeMemoryTYPE(free)
-        self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger = self._logger
-        self.callbacks.allocateMemory = self._alloc
-        self.callbacks.freeMemory = self._free
-
-    def _log(self, env, name, status, category, message) -> None:
-        self.messages.append((status, category.decode(), message.decode()))
-
-    @property
-    def last(self) -> str:
-        return self.messages[-1][2] if self.messages else ""
 
 
 @pytest.fixture

@@ -1,41 +1,20 @@
 """Crossings of user planes (DESIGN.md section 3: 'crossing of a vertical plane: the net, any user
-plane'), against scipy DOP853 events on the same equations written out here."""
+plane'), against scipy DOP853 events on the paper's 2D equations (tests/python/reference_2d.py)."""
 
 from __future__ import annotations
 
 import math
 
-import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 import spinflight
-
-M, D, RHO, G, K = 0.0567, 0.063, 1.225, 9.81, 22.503
+from reference_2d import solve
 
 
 def reference_crossing(speed: float, angle: float, rpm: float, plane_x: float) -> tuple[float, float]:
-    """(t, z) where a 2D topspin/backspin flight crosses x = plane_x (Gander & Hrebicek system)."""
-    k = RHO * math.pi * D * D / (8 * M)
-    w = abs(rpm) * 2 * math.pi / 60 * D / 2
-    eta = math.copysign(1.0, rpm)
-
-    def f(t: float, y: np.ndarray) -> list[float]:
-        vx, vz = y[2], y[3]
-        v = math.hypot(vx, vz)
-        r = v / w
-        cd = 0.508 + (K + 4.196 * r**2.5) ** -0.4
-        cl = 1 / (2.022 + 0.981 * r)
-        return [vx, vz, -cd * k * v * vx + eta * cl * k * v * vz, -G - cd * k * v * vz - eta * cl * k * v * vx]
-
-    def crossing(t: float, y: np.ndarray) -> float:
-        return y[0] - plane_x
-
-    crossing.terminal = True  # type: ignore[attr-defined]
-    a = math.radians(angle)
-    sol = solve_ivp(f, (0, 5), [0, 1.0, speed * math.cos(a), speed * math.sin(a)], method="DOP853",
-                    rtol=1e-12, atol=1e-12, events=crossing)
-    return float(sol.t_events[0][0]), float(sol.y_events[0][0][1])
+    """(t, z) where the flight crosses x = plane_x."""
+    t, y = solve(speed, angle, rpm, lambda t, y: y[0] - plane_x)
+    return t, float(y[1])
 
 
 @pytest.mark.parametrize("method", ["rk4", "adaptive", "dopri5"])

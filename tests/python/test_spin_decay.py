@@ -1,42 +1,20 @@
 """Spin decay, omega(t) = omega0 exp(-spin_decay t): flights against scipy DOP853 on the same
-equations written out here, and the validity report when the spin decays out of the fitted range."""
+equations (tests/python/reference_2d.py), and the validity report when the spin decays out of the fitted range."""
 
 from __future__ import annotations
 
 import math
 
-import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 import spinflight
-
-M, D, RHO, G, K = 0.0567, 0.063, 1.225, 9.81, 22.503
+from reference_2d import D, solve
 
 
 def reference_landing(speed: float, angle: float, rpm: float, decay: float) -> tuple[float, float]:
-    """(t, x) of ground contact (surface contact, launch at 1 m) for a 2D flight whose spin decays."""
-    k = RHO * math.pi * D * D / (8 * M)
-    w0 = abs(rpm) * 2 * math.pi / 60 * D / 2
-    eta = math.copysign(1.0, rpm)
-
-    def f(t: float, y: np.ndarray) -> list[float]:
-        vx, vz = y[2], y[3]
-        v = math.hypot(vx, vz)
-        r = v / (w0 * math.exp(-decay * t))
-        cd = 0.508 + (K + 4.196 * r**2.5) ** -0.4
-        cl = 1 / (2.022 + 0.981 * r)
-        return [vx, vz, -cd * k * v * vx + eta * cl * k * v * vz, -G - cd * k * v * vz - eta * cl * k * v * vx]
-
-    def ground(t: float, y: np.ndarray) -> float:
-        return y[1] - D / 2
-
-    ground.terminal = True  # type: ignore[attr-defined]
-    ground.direction = -1  # type: ignore[attr-defined]
-    a = math.radians(angle)
-    sol = solve_ivp(f, (0, 10), [0, 1.0, speed * math.cos(a), speed * math.sin(a)], method="DOP853",
-                    rtol=1e-12, atol=1e-12, events=ground)
-    return float(sol.t_events[0][0]), float(sol.y_events[0][0][0])
+    """(t, x) of ground contact (surface contact) for a flight whose spin decays."""
+    t, y = solve(speed, angle, rpm, lambda t, y: y[1] - D / 2, decay=decay, direction=-1)
+    return t, float(y[0])
 
 
 @pytest.mark.parametrize("method", ["rk4", "adaptive", "dopri5"])
