@@ -259,6 +259,7 @@ void FlightStepper::locate_events(double t1, const State& y1) {
         const double tn = locate(0, net_x, y0[0] - net_x, y1[0] - net_x);
         if (tn <= t_end) st_.net = {true, tn, state_at(tn)};
     }
+    const std::size_t first_new = crossings_.size();
     for (std::size_t i = 0; i < planes_.size(); ++i) {
         const Plane& p = planes_[i];
         auto g = [&](double t) { return p.normal.dot(state_at(t).head<3>() - p.point); };
@@ -269,8 +270,8 @@ void FlightStepper::locate_events(double t1, const State& y1) {
         const double tc = brent_root(g, t0, t1, p0, p1);
         if (tc <= t_end) crossings_.push_back({i, tc, state_at(tc), p0 < 0.0 ? 1 : -1});
     }
-    if (crossings_.size() > 1)  // several planes crossed in one step: keep time order
-        std::stable_sort(crossings_.begin(), crossings_.end(),
+    if (crossings_.size() > first_new + 1)  // several planes crossed in this step: time order
+        std::stable_sort(crossings_.begin() + static_cast<std::ptrdiff_t>(first_new), crossings_.end(),
                          [](const PlaneCrossing& a, const PlaneCrossing& b) { return a.t < b.t; });
     if (st_.status == Status::landed) {
         st_.t = t_end;
