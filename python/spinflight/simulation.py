@@ -444,7 +444,7 @@ def simulate_batch(
                 raise ValueError(
                     f"{name} must be numbers (one per launch), got an array of {raw_array.dtype}"
                 )
-            arr = raw_array.astype(float)
+            arr = raw_array.astype(float, copy=False)
             if arr.ndim != 1:
                 raise ValueError(f"{name} must be a scalar or a 1-D array, got shape {arr.shape}")
             columns[name] = arr
