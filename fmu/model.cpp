@@ -213,13 +213,13 @@ bool Model::get_boolean(Var v) const {
 State Model::derivative() const {
     const Outputs o = outputs();  // validates the scenario before initialisation
     if (o.landed) return State::Zero();
-    // The FMU keeps the spin constant (spin_decay is not one of its variables and stays 0), so
-    // the derivatives do not depend on the time since launch.
-    if (continuous_) return continuous_->dynamics(0.0, o.y);
-    if (stepper_) return stepper_->dynamics()(0.0, o.y);  // the wind of the last step
+    // The dynamics count time from the launch at the start time (spin decay).
+    const double since_launch = time_ - start_time_;
+    if (continuous_) return continuous_->dynamics(since_launch, o.y);
+    if (stepper_) return stepper_->dynamics()(since_launch, o.y);  // the wind of the last step
     Dynamics d(scenario_);
     d.set_wind(wind_input_);
-    return d(0.0, o.y);
+    return d(since_launch, o.y);
 }
 
 State Model::me_state() const {

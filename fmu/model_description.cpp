@@ -78,6 +78,7 @@ constexpr UnitDefinition unit_definitions[] = {
     {"kg/m3", "kg=\"1\" m=\"-3\""},
     {"deg", "rad=\"1\" factor=\"0.017453292519943295\""},
     {"rpm", "s=\"-1\" rad=\"1\" factor=\"0.10471975511965977\""},
+    {"1/s", "s=\"-1\""},
 };
 
 bool declared_unit(const std::string& unit) {

@@ -86,7 +86,10 @@ enum class Variability { fixed, continuous, discrete };
     D(z, "m/s", "d/dt of z: vz (0 once landed)")                                                   \
     D(vx, "m/s2", "acceleration, downrange: gravity, drag and Magnus force (0 once landed)")      \
     D(vy, "m/s2", "acceleration, lateral (0 once landed)")                                         \
-    D(vz, "m/s2", "acceleration, vertical (0 once landed)")
+    D(vz, "m/s2", "acceleration, vertical (0 once landed)")                                         \
+    X(spin_decay, real, parameter, fixed, "spin_decay", "1/s",                                     \
+      "spin decay rate: omega = omega0 exp(-spin_decay (t - start time)); 0 keeps the spin "       \
+      "constant, as in the paper")
 
 // The value reference of a variable is its position in the table.
 enum class Var : unsigned {

@@ -26,6 +26,7 @@ NATIVE_NAME = {
     "lift_scale": "cl_scale",
     "solver_step": "step",
     "max_time": "max_time",
+    "spin_decay": "spin_decay",
 }
 
 

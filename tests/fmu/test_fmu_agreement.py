@@ -20,6 +20,7 @@ CASES = {
     "paper defaults": {},
     "paper 17 deg, 2000 rpm": {"launch_angle": 17.0, "spin_rate": 2000.0, "launch_speed": 24.0},
     "backspin, lob": {"launch_angle": 35.0, "spin_rate": -1500.0, "launch_speed": 18.0},
+    "topspin decaying at 0.8/s": {"spin_rate": 3000.0, "spin_decay": 0.8},
     "constant coefficients, centre contact": {
         "aero_model": 2,
         "drag_coefficient": 0.55,

@@ -48,6 +48,7 @@ CASES = {
     "paper: topspin 3200 rpm": {},
     "topspin 2000 rpm, 17 deg": {"launch_angle": 17.0, "spin_rate": 2000.0, "launch_speed": 24.0},
     "backspin lob": {"launch_angle": 35.0, "spin_rate": -1500.0, "launch_speed": 18.0},
+    "topspin decaying at 0.8/s": {"spin_rate": 3000.0, "spin_decay": 0.8},
     "sidespin, azimuth, centre contact, constant coefficients": {
         "launch_azimuth": 8.0,
         "spin_axis_x": 0.2,
