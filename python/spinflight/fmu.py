@@ -41,19 +41,24 @@ class FmuVariable:
     description: str
 
 
+def _packaged(name: str, missing: str) -> Path:
+    """Path of a file shipped inside the installed package; FileNotFoundError with ``missing``."""
+    resource = importlib.resources.files("spinflight").joinpath(name)
+    if not resource.is_file():
+        raise FileNotFoundError(f"{name} is not part of this spinflight installation; {missing}")
+    return Path(str(resource))
+
+
 def path() -> Path:
     """Path of the FMU inside the installed package.
 
     Raises FileNotFoundError when the package was built without the FMU
     (``-DSPINFLIGHT_BUILD_FMU=OFF`` or no FMI headers at build time).
     """
-    resource = importlib.resources.files("spinflight").joinpath(FMU_NAME)
-    if not resource.is_file():
-        raise FileNotFoundError(
-            f"{FMU_NAME} is not part of this spinflight installation; build the package with "
-            "SPINFLIGHT_BUILD_FMU=ON and fmpy installed (it provides the FMI 2.0 headers)"
-        )
-    return Path(str(resource))
+    return _packaged(
+        FMU_NAME,
+        "build the package with SPINFLIGHT_BUILD_FMU=ON and fmpy installed (it provides the FMI 2.0 headers)",
+    )
 
 
 def source_path() -> Path:
@@ -64,13 +69,7 @@ def source_path() -> Path:
     for importers that compile the FMU themselves (e.g. ``fmpy.build.build_platform_binary``).
     It has no binaries. Raises FileNotFoundError when the package was built without it.
     """
-    resource = importlib.resources.files("spinflight").joinpath(SOURCE_FMU_NAME)
-    if not resource.is_file():
-        raise FileNotFoundError(
-            f"{SOURCE_FMU_NAME} is not part of this spinflight installation; it is built with the FMU "
-            "when the Eigen headers are found"
-        )
-    return Path(str(resource))
+    return _packaged(SOURCE_FMU_NAME, "it is built with the FMU when the Eigen headers are found")
 
 
 def export(destination: str | Path, source: bool = False) -> Path:

@@ -40,7 +40,6 @@ def plot_trajectories(
     xmax = max(params["baseline_x"], *(r.landing.x for _, r in flights)) * 1.05
     ax.set_xlim(-0.5, xmax)
     ax.set_ylim(bottom=-0.1)
-    ax.set_aspect("auto")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper right", fontsize=8)
     if title:
