@@ -70,7 +70,11 @@ def add_tracking_options(parser: argparse.ArgumentParser) -> None:
                         "--reject 'reprojection_error>1.5'; may be repeated. Quality columns found are described "
                         "in the notes but used only when asked")
     g.add_argument("--frame-rate", type=finite_float, metavar="FPS",
-                   help="frames per second of a table timed by a frame-number column (frame) instead of t")
+                   help="frames per second of a table timed by a frame-number column (frame) instead of t, or of "
+                        "one whose rows are frames (DLTdv and Argus -xyzpts.csv)")
+    g.add_argument("--no-gravity-check", dest="gravity_check", action="store_false",
+                   help="do not check the up axis and unit-less lengths against the marks' own acceleration (a flight "
+                        "that truly moves otherwise: a ball on a tilted table); the notes say the check was skipped")
     g.add_argument("--initial", choices=METHODS, default="fit",
                    help="launch estimate: fit = cubic over the first 0.3 s (default), "
                         "paper = mean derivative over the first four points")
@@ -108,7 +112,7 @@ def read_flights(
     for p in paths:
         f = read_flight(p, format=args.format, vertical=args.vertical, data_set=args.data_set,
                         columns=args.columns, track=args.track, object=args.object, frame_rate=args.frame_rate,
-                        reject=getattr(args, "reject", None))
+                        reject=getattr(args, "reject", None), gravity_check=getattr(args, "gravity_check", True))
         chosen, seg = select(f, args.segment, args.time_range)
         for c in chosen:
             if getattr(args, "outliers", "drop") == "drop":

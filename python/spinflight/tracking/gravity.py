@@ -48,6 +48,10 @@ class GravityCheck:
     acceleration: np.ndarray
     windows: int
     contradicts: bool
+    #: Median size of the acceleration across the path (m/s^2) over the free-flight windows:
+    #: gravity's part across v plus lift, a few g at most for a ball in metres; a hundred or a
+    #: thousand times that when the lengths are centimetres or millimetres read as metres.
+    across: float = math.nan
 
 
 def _windows(t: np.ndarray, n: int) -> list[slice]:
@@ -69,6 +73,7 @@ def check_gravity(t: np.ndarray, positions: np.ndarray) -> GravityCheck:
     misses: list[bool] = []
     bests: list[int] = []
     accs: list[np.ndarray] = []
+    crosses: list[float] = []
     for w in _windows(t, t.size):
         tw = t[w] - t[w].mean()
         if tw[-1] - tw[0] <= 0:
@@ -90,6 +95,7 @@ def check_gravity(t: np.ndarray, positions: np.ndarray) -> GravityCheck:
             g[i] = -s * G
             miss.append(float(np.linalg.norm(a_perp - across(g))))
         best = int(np.argmin(miss))
+        crosses.append(float(np.linalg.norm(a_perp)))
         accs.append(a)
         bests.append(best)
         misses.append(miss[chosen] > MISS_MIN * G and miss[chosen] > MISS_RATIO * miss[best])
@@ -101,7 +107,7 @@ def check_gravity(t: np.ndarray, positions: np.ndarray) -> GravityCheck:
     n = len(accs)
     clear = counts[top] >= MISS_FRACTION * n
     contradicts = bool(clear and top != chosen and n >= 2 and sum(misses) >= max(2, MISS_FRACTION * n))
-    return GravityCheck(candidates[top] if clear else None, acc, n, contradicts)
+    return GravityCheck(candidates[top] if clear else None, acc, n, contradicts, float(np.median(crosses)))
 
 
 __all__ = ["GravityCheck", "check_gravity"]

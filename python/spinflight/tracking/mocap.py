@@ -122,19 +122,20 @@ def choose_object(names: list[str], obj: str | None, what: str, kinds: dict[str,
         more = f" and {len(names) - 12} more" if len(names) > 12 else ""
         return ", ".join(shown) + more
 
+    whats = what[:-1] + "ies" if what.endswith("y") else what + "s"
     if not names:
         raise MocapError(None, f"the export holds no {what} with x, y and z positions")
     if obj is None:
         if len(names) == 1:
             return names[0]
-        raise MocapError(None, f"the export holds {len(names)} {what}s: {listing()}; choose one with --object NAME (object=)")
+        raise MocapError(None, f"the export holds {len(names)} {whats}: {listing()}; choose one with --object NAME (object=)")
     for test in (lambda n: n == obj, lambda n: n.lower() == obj.lower(),
                  lambda n: n.rsplit(":", 1)[-1].lower() == obj.lower()):
         match = [n for n in names if test(n)]
         if len(match) == 1:
             return match[0]
         if len(match) > 1:
-            raise MocapError(None, f"object = {obj!r} matches {len(match)} {what}s: {', '.join(repr(m) for m in match)}; give the full name")
+            raise MocapError(None, f"object = {obj!r} matches {len(match)} {whats}: {', '.join(repr(m) for m in match)}; give the full name")
     raise MocapError(None, f"object = {obj!r}: no such {what}; the export holds {listing()}")
 
 

@@ -49,9 +49,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from . import mocap
+from . import kinovea, mocap
 from .c3d_file import C3DError, is_c3d, read_c3d
-from .gravity import check_gravity
+from .gravity import G, check_gravity
 from .tracker_project import TrackerProject, TrackerProjectError, parse_tracker_project, read_tracker_project
 
 #: Fewest points a flight may have (the paper's estimate alone uses four).
@@ -86,7 +86,7 @@ _ID_NAMES = {"id", "object", "objectid", "obj", "marker", "markerid", "ball", "b
 _AXIS_NAMES = {
     axis: {axis, f"{axis}position", f"position{axis}", f"{axis}pos"} for axis in ("x", "y", "z")
 }
-FORMATS = ("logger-pro", "tracker", "csv", "vicon", "motive", "qualisys")
+FORMATS = ("logger-pro", "tracker", "csv", "vicon", "motive", "qualisys", "kinovea")
 #: Formats told from the bytes (``format=`` is for text tables).
 BINARY_FORMATS = ("tracker-project", "c3d")
 
@@ -100,6 +100,20 @@ class TrackingFileError(ValueError):
         self.problem = problem
         where = f"{source}:{line}" if line is not None else source
         super().__init__(f"{where}: {problem}")
+
+
+@dataclass(frozen=True)
+class QualityColumn:
+    """One quality column of a flight: ``name`` is its plain name (lower case, no spaces or
+    underscores: ``residual``, ``ncams``, ``meanmarkererror``), ``text`` the header as written,
+    ``unit`` its unit when the file gives one, ``kind`` what it measures ("error": a length or
+    pixel error, larger is worse; "count": cameras that saw the point; "score": a confidence)."""
+
+    name: str
+    text: str
+    unit: str | None
+    kind: str
+    values: np.ndarray = field(repr=False)
 
 
 @dataclass(frozen=True)
@@ -129,6 +143,9 @@ class TrackedFlight:
     y: np.ndarray | None = None  # m, second horizontal coordinate of 3D data
     axes: tuple[str, ...] = ("x", "z")
     track: str | None = None  # the Tracker track read
+    #: Quality columns of the points (residual, reprojection error, cameras...), one value per
+    #: point in the column's own unit (NaN where the file left the cell empty).
+    quality: tuple[QualityColumn, ...] = field(default=(), repr=False)
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
@@ -168,7 +185,18 @@ class TrackedFlight:
             self, t=self.t[keep], x=self.x[keep], z=self.z[keep],
             y=None if self.y is None else self.y[keep],
             lines=None if self.lines is None else self.lines[keep], notes=notes,
+            quality=tuple(replace(q, values=q.values[keep]) for q in self.quality),
         )
+
+    def quality_column(self, name: str) -> QualityColumn:
+        """The quality column called ``name`` (its header, or its plain name such as ``residual``
+        or ``ncams``, any case); ValueError listing the ones there are."""
+        key = "".join(name.split()).replace("_", "").lower()
+        for q in self.quality:
+            if q.text == name or q.name == key or "".join(q.text.split()).replace("_", "").lower() == key:
+                return q
+        have = ", ".join(repr(q.text) for q in self.quality) or "none"
+        raise ValueError(f"{self.name}: no quality column {name!r}; quality columns: {have}")
 
     @classmethod
     def from_arrays(
@@ -205,11 +233,32 @@ def _axis_name(axis: str, sign: int) -> str:
     return ("-" if negative else "") + axis.lstrip("-")
 
 
-def check_up_axis(flight: TrackedFlight, explicit: bool = False) -> None:
+#: Unit-less lengths whose acceleration across the path exceeds this many g are not metres: a
+#: ball's lift stays below ~10 g (a table-tennis loop at 30 m/s: ~8 g); centimetres read as
+#: metres give ~100 g, millimetres ~1000 g.
+ACROSS_LIMIT_G = 20.0
+
+
+def check_up_axis(flight: TrackedFlight, explicit: bool = False, units_stated: bool = True) -> None:
     """Refuse a flight whose marks show gravity along another axis than the chosen up axis
-    (see :mod:`.gravity`), with the axis they show and how to choose it."""
+    (see :mod:`.gravity`), with the axis they show and how to choose it; with ``units_stated``
+    False (the file names no length or time unit), also one whose marks accelerate across their
+    path far beyond a ball's (:data:`ACROSS_LIMIT_G`): lengths in cm or mm taken as metres."""
     level = [flight.x] + ([flight.y] if flight.y is not None else []) + [flight.z]
     result = check_gravity(flight.t, np.column_stack(level))
+    if not units_stated and result.windows >= 2 and result.across > ACROSS_LIMIT_G * G:
+        ratio = result.across / G
+        guess = "centimetres" if ratio < 300 else "millimetres"
+        unit = "cm" if ratio < 300 else "mm"
+        coords = ",".join(["t"] + [f"{a} ({unit})" for a in sorted(a.lstrip("-") for a in flight.axes)])
+        raise TrackingFileError(
+            flight.source, None,
+            f"the file names no units, and read as metres and seconds the marks accelerate across their path at "
+            f"{result.across:.4g} m/s^2 ({ratio:.0f} g; a ball's lift is a few g at most): the lengths are likely "
+            f"{guess} (or the times not seconds); write the units in the header or pass --columns '{coords}' "
+            f"(columns=); if they really are metres and seconds, say so: --columns with (m) and (s), "
+            f"or skip the check with --no-gravity-check (gravity_check=False)",
+        )
     if not result.contradicts or result.best is None:
         return
     i, sign = result.best
@@ -224,15 +273,22 @@ def check_up_axis(flight: TrackedFlight, explicit: bool = False) -> None:
         raise TrackingFileError(
             flight.source, None,
             f"gravity points along {down} of the project's coordinate system, "
-            f"not along -y: {seen}; the axes are turned: in Tracker turn the coordinate axes so that y points up, and save again",
+            f"not along -y: {seen}; the axes are turned: in Tracker turn the coordinate axes so that y points up, and save again "
+            f"(a flight that truly moves so, e.g. on a tilted table, can be read with --no-gravity-check, gravity_check=False)",
         )
     how = "by default" if not explicit else "as given"
     option = f"--vertical={want}" if want.startswith("-") else f"--vertical {want}"
     raise TrackingFileError(
         flight.source, None,
         f"up axis {now} ({how}) contradicts the data: gravity points along {down}, "
-        f"{seen}; pass {option} (vertical={want!r})",
+        f"{seen}; pass {option} (vertical={want!r}), or, for a flight that truly moves so (on a tilted table, "
+        f"in a centrifuge...), skip this check with --no-gravity-check (gravity_check=False)",
     )
+
+
+#: The note of a flight read with ``gravity_check=False`` (``--no-gravity-check``).
+GRAVITY_CHECK_SKIPPED = ("up axis and units not checked against gravity (--no-gravity-check, gravity_check=False): "
+                         "a wrong up axis or unit is not caught")
 
 
 def _check_points(flight: TrackedFlight, lines: np.ndarray | None) -> None:
@@ -256,6 +312,10 @@ def _check_points(flight: TrackedFlight, lines: np.ndarray | None) -> None:
 
 # ---------------------------------------------------------------------------------------------
 # Header cells
+
+
+#: The index of the column made up for a table whose rows are frames: the row's position.
+ROW_NUMBER = -1
 
 
 @dataclass
@@ -499,6 +559,8 @@ class _Options:
     vertical_is_default: bool = False  # the up axis is the format's default, not the user's
     frame_rate_from: str | None = None  # the header line that gave the frame rate
     reject: tuple[tuple[str, str, float], ...] = ()  # (column, "<" or ">", limit): rows to drop
+    extra_notes: tuple[str, ...] = ()  # said by the caller (a residual file joined to the table)
+    gravity_check: bool = True  # False: the up axis and the units are not checked against gravity
 
 
 def _select(
@@ -540,6 +602,12 @@ def _select(
         frame_col = next((c for c in cols if c.name in _FRAME_NAMES), None)
         if frame_col is None:
             raise TrackingFileError(source, table.header_line, f"no time column (t or Time){label} in the header; columns: {names}")
+        if opts.frame_rate is None and frame_col.index == ROW_NUMBER:
+            raise TrackingFileError(
+                source, table.header_line,
+                f"no time column{label}: the rows are video frames (as DLTdv and Argus write them, from frame 1); "
+                "give the frame rate with --frame-rate FPS (frame_rate=)",
+            )
         if opts.frame_rate is None:
             raise TrackingFileError(
                 source, table.header_line,
@@ -598,24 +666,30 @@ def _wide_objects(source: str, table: _Table, opts: _Options, notes: list[str]) 
     objects: dict[str, dict[str, _Column]] = {}
     for c in table.columns:
         text = _split_unit(c.text)[0].strip()
-        cut = max(text.rfind("_"), text.rfind("."), text.rfind(" "))
+        cut = max(text.rfind("_"), text.rfind("."), text.rfind(" "), text.rfind("/"))
         if cut <= 0:
             continue
         prefix, tail = text[:cut].strip(), "".join(text[cut + 1:].split()).lower()
+        if prefix.endswith("/0"):  # Kinovea: "ball/0/X", the one point of trajectory "ball"
+            prefix = prefix[:-2].strip()
         if prefix:
             objects.setdefault(prefix, {})[tail] = c
     names = [n for n, cols in objects.items() if all(a in cols for a in ("x", "y", "z"))]
+    if not names:  # 2D points (Kinovea): a pair per point
+        names = [n for n, cols in objects.items() if "x" in cols and "y" in cols]
     if not names:
         return table, opts
     try:
         chosen = mocap.choose_object(names, opts.obj, "object")
     except mocap.MocapError as exc:
-        raise TrackingFileError(source, table.header_line, f"{exc.problem} (columns {names[0]}_x, {names[0]}_y, ...)") from None
+        first = objects[names[0]]
+        raise TrackingFileError(source, table.header_line, f"{exc.problem} (columns {first['x'].text}, {first['y'].text}, ...)") from None
     columns = []
     for c in table.columns:
         mine = next((tail for tail, col in objects[chosen].items() if col is c), None)
         columns.append(replace(c, name=mine) if mine is not None else c)
-    notes.append(f"object {chosen!r} of {len(names)} in a wide table (its columns {chosen}_x, {chosen}_y, {chosen}_z)")
+    own = ", ".join(objects[chosen][a].text for a in ("x", "y", "z") if a in objects[chosen])
+    notes.append(f"object {chosen!r} of {len(names)} in a wide table (its columns {own})")
     return replace(table, columns=columns), replace(opts, obj=None)
 
 
@@ -634,7 +708,10 @@ def _build(
             assert opts.frame_rate is not None
             sc, u = 1.0 / opts.frame_rate, "frame"
             said = f" (from the header line {opts.frame_rate_from!r})" if opts.frame_rate_from else ""
-            notes.append(f"time from column {col.text!r} (frame numbers) at {opts.frame_rate:g} frames/s{said}")
+            if col.index == ROW_NUMBER:
+                notes.append(f"no time column: row k is video frame k (from 1), at {opts.frame_rate:g} frames/s{said}")
+            else:
+                notes.append(f"time from column {col.text!r} (frame numbers) at {opts.frame_rate:g} frames/s{said}")
         else:
             sc, u = _scale(source, table.unit_line or table.header_line, col, "t" if role == "t" else "x")
         scales.append(sc)
@@ -652,8 +729,8 @@ def _build(
             listed = ", ".join(repr(c.text) for c in group_cols)
             raise TrackingFileError(source, table.header_line, f"reject = '{name}{op}{limit:g}': no column {name!r}; columns: {listed}")
         rejects.append((col, op, limit, f"{name}{op}{limit:g}"))
-    quality = next((c for c in group_cols if c.name in QUALITY_NAMES), None)
-    quality_values: list[float] = []
+    quality_cols = [c for c in group_cols if c.name in QUALITY_NAMES]
+    quality_values: list[list[float]] = [[] for _ in quality_cols]
     rejected = [0] * len(rejects)
     first_rejected: int | None = None
     k_roles = len(roles)
@@ -666,7 +743,7 @@ def _build(
     clock_first: tuple[int, str] | None = None
     clock_day = 0
     numeric_t: int | None = None
-    for line_no, text_line in table.rows:
+    for position, (line_no, text_line) in enumerate(table.rows):
         cells = _cells(text_line, table.delim)
         ident = ""
         if id_col is not None:
@@ -676,6 +753,9 @@ def _build(
                 continue
         row: list[float] = []
         for role, col in roles:
+            if col.index == ROW_NUMBER:
+                row.append(float(position + 1))
+                continue
             text = cells[col.index] if col.index < len(cells) else ""
             try:
                 v = _number(text, table.delim)
@@ -707,7 +787,7 @@ def _build(
             row.append(v)
         if len(row) < k_roles:
             # A row of this data set with nothing in it at all is padding after a shorter set.
-            if any((cells[c.index].strip() if c.index < len(cells) else "") for _, c in roles):
+            if any((cells[c.index].strip() if 0 <= c.index < len(cells) else "") for _, c in roles):
                 skipped += 1
                 skipped_ids.append(ident)
             continue
@@ -723,13 +803,12 @@ def _build(
         if dropped:
             first_rejected = first_rejected or line_no
             continue
-        if quality is not None:
+        for qc, qvals in zip(quality_cols, quality_values):
             try:
-                q = _number(cells[quality.index] if quality.index < len(cells) else "", table.delim)
+                q = _number(cells[qc.index] if 0 <= qc.index < len(cells) else "", table.delim)
             except ValueError:
                 q = None
-            if q is not None:
-                quality_values.append(q)
+            qvals.append(math.nan if q is None else q)
         for k in range(k_roles):
             values[k].append(row[k] * scales[k])
         lines.append(line_no)
@@ -753,18 +832,30 @@ def _build(
     for (col, op, limit, text), n in zip(rejects, rejected):
         notes.append(f"{n} rows with {col.text} {op} {limit:g} left out (reject {text!r})"
                      + (f", first at line {first_rejected}" if n and first_rejected else ""))
-    if quality is not None and quality_values and not rejects:
-        qv = np.asarray(quality_values)
-        notes.append(f"quality column {quality.text!r}: median {np.median(qv):.4g}, range {qv.min():.4g}..{qv.max():.4g} "
-                     f"(used only when asked: --reject '{_split_unit(quality.text)[0]}>LIMIT' or '<LIMIT')")
+    quality = []
+    for qc, qvals in zip(quality_cols, quality_values):
+        qa = np.asarray(qvals, dtype=float)
+        quality.append(QualityColumn(qc.name, qc.text, qc.unit, _quality_kind(qc.name), qa))
+    if quality and not rejects:
+        first = quality[0]
+        qv = first.values[np.isfinite(first.values)]
+        if qv.size:
+            plain = _split_unit(first.text)[0]
+            notes.append(f"quality column {first.text!r}: median {np.median(qv):.4g}, range {qv.min():.4g}..{qv.max():.4g} "
+                         f"(used only when asked: --reject '{plain}>LIMIT' or '<LIMIT', --weight {plain!r})")
     line_arr = np.asarray(lines, dtype=int)
     arrays = {role: np.asarray(values[k]) for k, (role, _) in enumerate(roles)}
     arrays["t"] = _absolute_times(source, roles[0][1], arrays["t"], line_arr, clock_kinds, clock_first, numeric_t, notes)
+    if fmt == "kinovea":
+        arrays["t"] = _kinovea_clock(roles, units, arrays["t"], opts, notes)
     _check_units(source, table.header_line, roles, units, arrays, opts)
     for (role, _), axis in zip(roles[1:], axes):
         if axis.startswith("-"):  # an axis pointing down: its negative is the level axis
             arrays[role] = -arrays[role]
+    for k, q in enumerate(quality):
+        arrays[f"quality {k}"] = q.values
     arrays, line_arr = _order_in_time(source, arrays, line_arr, notes, id_col)
+    quality = [replace(q, values=arrays.pop(f"quality {k}")) for k, q in enumerate(quality)]
     flight = TrackedFlight(
         t=arrays["t"],
         x=arrays["x"],
@@ -780,9 +871,15 @@ def _build(
         data_sets=tuple(named),
         notes=tuple(notes),
         lines=line_arr,
+        quality=tuple(quality),
     )
     _check_points(flight, line_arr)
-    check_up_axis(flight, explicit=vertical is not None and not opts.vertical_is_default)
+    stated = all(col.unit or opts.units.get("t" if role == "t" else (_role(col) or "")) or unit == "frame"
+                 for (role, col), unit in zip(roles, units))
+    if opts.gravity_check:
+        check_up_axis(flight, explicit=vertical is not None and not opts.vertical_is_default, units_stated=stated)
+    else:
+        flight = replace(flight, notes=flight.notes + (GRAVITY_CHECK_SKIPPED,))
     return flight
 
 
@@ -868,7 +965,20 @@ QUALITY_NAMES = {
     "meanmarkererror", "markererror", "triangulationerror", "cameras", "ncameras", "ncams", "numcameras", "cams",
     "camerascount", "cameracount", "views", "nviews", "markercount", "confidence", "conf", "quality",
     "markerquality", "score", "likelihood",
+    # DLTdv / Argus residuals (pt1_dltres), standard deviations and uncertainties of a position
+    "dltres", "res", "sigma", "sd", "std", "stdev", "uncertainty",
 }
+
+
+#: Quality columns that count something (cameras, views): more is better.
+_COUNT_NAMES = {"cameras", "ncameras", "ncams", "numcameras", "cams", "camerascount", "cameracount", "views", "nviews",
+                "markercount"}
+#: Quality columns that score a point from 0 to 1 (or a likelihood): more is better, no unit.
+_SCORE_NAMES = {"confidence", "conf", "quality", "markerquality", "score", "likelihood"}
+
+
+def _quality_kind(name: str) -> str:
+    return "count" if name in _COUNT_NAMES else "score" if name in _SCORE_NAMES else "error"
 
 
 def parse_reject(conditions: str | Sequence[str] | None) -> tuple[tuple[str, str, float], ...]:
@@ -922,7 +1032,7 @@ def _order_in_time(
             f"time goes back: t = {t[i]:.9g} s after t = {t[i - 1]:.9g} s (line {int(lines[i - 1])}); "
             "the file may hold several recordings: split it into one file per recording",
         )
-    coords = [k for k in arrays if k != "t"]
+    coords = [k for k in arrays if k in ("x", "y", "z")]
     st = t[order]
     same = np.flatnonzero(np.diff(st) == 0)
     drop = np.zeros(t.size, dtype=bool)
@@ -1008,14 +1118,46 @@ def _parse_vernier(source: str, numbered: list[tuple[int, str]], notes: list[str
     return tables
 
 
+def _wide_triples(texts: Sequence[str]) -> list[str]:
+    """The point names of a header with one column triple per point (``pt1_X, pt1_Y, pt1_Z`` as
+    DLTdv writes, ``ball_x`` as Argus and anipose write, ``ball/0/X`` as Kinovea writes in 2D:
+    then pairs), in order."""
+    axes: dict[str, set[str]] = {}
+    for text in texts:
+        name = _split_unit(text)[0].strip().strip('"').strip()
+        cut = max(name.rfind("_"), name.rfind("."), name.rfind(" "), name.rfind("/"))
+        if cut <= 0:
+            continue
+        tail = name[cut + 1:].strip().lower()
+        if tail in ("x", "y", "z"):
+            axes.setdefault(name[:cut].strip(), set()).add(tail)
+    return [p for p, a in axes.items() if {"x", "y", "z"} <= a]
+
+
+#: A header of 2D camera points (DLTdv / Argus ``-xypts.csv``: ``pt1_cam1_X``), in pixels.
+_CAMERA_POINTS = re.compile(r"^\s*\"?[^,;\t]*_cam_?\d+_[xy]\"?\s*$", re.IGNORECASE)
+
+
+def _untimed_wide(line: str) -> bool:
+    """A header with only point triples and no time or frame column (DLTdv, Argus: the rows are
+    frames from 1)."""
+    cells = [c for c in _cells(line, _delimiter(line)) if c.strip()]
+    heads = [_parse_header_cell(j, c, None) for j, c in enumerate(cells)]
+    if any(_role(h) == "t" or h.name in _FRAME_NAMES for h in heads):
+        return False
+    return bool(cells) and bool(_wide_triples(cells))
+
+
 def _has_time_column(line: str) -> bool:
     cells = _cells(line, _delimiter(line))
     heads = [_parse_header_cell(j, c, None) for j, c in enumerate(cells)]
     if any(_role(h) == "t" for h in heads):
         return True
+    if _untimed_wide(line):
+        return True
     # a frame-number clock beside coordinates (timed with --frame-rate), plain or one triple per
     # object (ball_x, ball_y, ball_z)
-    wide = any(_split_unit(h.text)[0].strip().lower().endswith(("_x", ".x", " x")) for h in heads)
+    wide = any(_split_unit(h.text)[0].strip().lower().endswith(("_x", ".x", " x", "/x")) for h in heads)
     return any(h.name in _FRAME_NAMES for h in heads) and (wide or any(_role(h) in ("x", "y", "z") for h in heads))
 
 
@@ -1057,6 +1199,8 @@ def parse_flight(
     object: str | None = None,
     frame_rate: float | None = None,
     reject: str | Sequence[str] | None = None,
+    gravity_check: bool = True,
+    _notes: Sequence[str] = (),
 ) -> TrackedFlight:
     """Read a tracked flight from the text of an export (see the module docstring for formats).
 
@@ -1074,8 +1218,12 @@ def parse_flight(
     (``"residual>2"``, ``"cameras<2"``, or several) leaves out the rows whose value in that
     column (by its header, in the column's own unit) is above or below the limit, counted in the
     notes; a quality column (residual, reprojection error, cameras, confidence...) found in the
-    table is described in the notes but used only when asked. Raises
-    :class:`TrackingFileError` naming the line and problem.
+    table is described in the notes but used only when asked (``reject=``, or as weights in
+    :func:`~spinflight.tracking.fit`), and kept per point in ``quality``. Every flight is checked
+    against gravity: an up axis the marks contradict is refused, and so are unit-less lengths
+    whose acceleration shows centimetres or millimetres; ``gravity_check=False`` skips both
+    checks for a flight that truly moves so (a ball on a tilted table), said in the notes.
+    Raises :class:`TrackingFileError` naming the line and problem.
     """
     if format is not None and format not in FORMATS:
         raise ValueError(f"format = {format!r} is not allowed: use one of {', '.join(FORMATS)}")
@@ -1093,7 +1241,7 @@ def parse_flight(
             if role is not None and unit:
                 units[role] = unit
     opts = _Options(obj=None if object is None else str(object).strip(), frame_rate=frame_rate, units=units,
-                    reject=parse_reject(reject))
+                    reject=parse_reject(reject), extra_notes=tuple(_notes), gravity_check=bool(gravity_check))
     numbered = list(enumerate(text.splitlines(), start=1))
     try:
         return _parse_numbered(numbered, source, format, vertical, data_set, spec, columns, opts)
@@ -1130,8 +1278,11 @@ def _parse_numbered(
     data_set: str | None, spec: list[str | None] | None, raw_spec: object, opts: _Options = _Options(),
 ) -> TrackedFlight:
     use = [r for r in spec if r is not None] if spec is not None else None
-    notes: list[str] = []
+    notes: list[str] = list(opts.extra_notes)
     i = 0
+    first_text = next((t for _, t in numbered if t.strip()), "")
+    if first_text.strip() == kinovea.GNUPLOT_TITLE and format in (None, "kinovea"):
+        return _kinovea_gnuplot(numbered, source, vertical, use, notes, opts)
     while i < len(numbered) and (numbered[i][1].strip() == "" or numbered[i][1].lstrip().startswith("#")):
         if numbered[i][1].strip():
             notes.append(numbered[i][1].lstrip()[1:].strip()[:200])
@@ -1193,6 +1344,13 @@ def _parse_numbered(
                 "no header: the first table line holds numbers; name the columns with --columns "
                 "(columns=), e.g. --columns t,x,y,z, or add a header line such as t (s),x (m),z (m)",
             )
+        named = [c for c in cells if c.strip()]
+        if named and all(_CAMERA_POINTS.match(c) for c in named):
+            raise TrackingFileError(
+                source, line_no,
+                f"the columns ({named[0].strip()}, ...) are 2D points of each camera in pixels (a DLTdv or Argus "
+                "-xypts.csv file): read the 3D points of the -xyzpts.csv file saved beside it",
+            )
         if _has_time_column(line):
             break
         group_line, group_line_no = line, line_no
@@ -1216,6 +1374,11 @@ def _parse_numbered(
     columns = [_parse_header_cell(j, c, groups[j]) for j, c in enumerate(header_cells)]
     if not columns:
         raise TrackingFileError(source, header_no, "the header line holds no column names")
+    if _untimed_wide(header):
+        # DLTdv / Argus: one row per video frame, from frame 1, and no time column
+        columns.append(_Column(ROW_NUMBER, "row number", None, "frame", None))
+    if fmt is None and kinovea.is_csv_header(header_cells):
+        fmt = "kinovea"
     if fmt is None:
         logger_like = any(c.group for c in columns) or any(c.text.startswith("Time") for c in columns)
         fmt = "logger-pro" if logger_like or delim == "\t" else "csv"
@@ -1242,6 +1405,47 @@ def _parse_numbered(
                 opts = replace(opts, frame_rate=rate, frame_rate_from=line[:80])
                 break
     return _build(source, fmt, table, vertical, data_set, notes, use, opts)
+
+
+def _kinovea_clock(roles: list[tuple[str, _Column]], units: list[str], t: np.ndarray, opts: _Options, notes: list[str]) -> np.ndarray:
+    """Kinovea's times: the unit said in the notes, seconds rounded to the millisecond put back
+    on the video's frame clock (see :mod:`.kinovea`)."""
+    t_col = roles[0][1]
+    stated_t = bool(t_col.unit or opts.units.get("t"))
+    stated_x = all(c.unit or opts.units.get(_role(c) or "") for _, c in roles[1:])
+    if not (stated_t and stated_x):
+        notes.append("Kinovea writes no units: " + ", ".join(
+            w for w, stated in (("times taken as seconds", stated_t), ("lengths as metres (the calibration's unit)", stated_x))
+            if not stated) + "; pass --columns 't (ms),x (cm),y (cm)' (columns=) if Kinovea was set otherwise")
+    if units[0] != "s":
+        return t
+    restored = kinovea.restore_frame_clock(t)
+    if restored is None:
+        return t
+    new, dt = restored
+    notes.append(f"times rounded to the millisecond (as Kinovea writes seconds) put back on the video's frame clock: "
+                 f"{1.0 / dt:.6g} frames/s, each time moved by up to {1000 * float(np.max(np.abs(new - t))):.2f} ms")
+    return new
+
+
+def _kinovea_gnuplot(
+    numbered: list[tuple[int, str]], source: str, vertical: str | None, use: Sequence[str] | None, notes: list[str],
+    opts: _Options,
+) -> TrackedFlight:
+    """Kinovea's gnuplot text export: a section per trajectory (``# name``, then ``t x y``)."""
+    sections = kinovea.gnuplot_sections(numbered, 0)
+    if not sections:
+        raise TrackingFileError(source, None, "a Kinovea trajectory export with no trajectory in it")
+    names = [name for name, _, _ in sections]
+    try:
+        chosen = mocap.choose_object(names, opts.obj, "trajectory")
+    except mocap.MocapError as exc:
+        raise TrackingFileError(source, sections[0][1], exc.problem) from None
+    name, line, rows = sections[names.index(chosen)]
+    notes.append(f"Kinovea trajectory {chosen!r}" + (f" of {len(names)}" if len(names) > 1 else ""))
+    columns = [_Column(0, "T", None, "t", None), _Column(1, "X", None, "x", None), _Column(2, "Y", None, "y", None)]
+    table = _Table(line, columns, rows, " ")
+    return _build(source, "kinovea", table, vertical, None, notes, use, replace(opts, obj=None))
 
 
 _RATE_LINE = re.compile(
@@ -1332,7 +1536,7 @@ def _kind_of_binary(head: bytes) -> str:
 
 
 def flight_from_project(
-    project: TrackerProject, track: str | None = None, vertical: str | None = None
+    project: TrackerProject, track: str | None = None, vertical: str | None = None, gravity_check: bool = True
 ) -> TrackedFlight:
     """A point track of a Tracker project as a flight: Tracker's x horizontal, y up (as in its
     data table), times from the clip, converted to SI."""
@@ -1372,13 +1576,16 @@ def flight_from_project(
         notes=tuple(notes), axes=("x", "y"), track=chosen.name, lines=None,
     )
     _check_points(flight, None)
-    check_up_axis(flight)
+    if gravity_check:
+        check_up_axis(flight)
+    else:
+        flight = replace(flight, notes=flight.notes + (GRAVITY_CHECK_SKIPPED,))
     return flight
 
 
 def _c3d_flight(
     data: bytes, source: str, vertical: str | None, obj: str | None, frame_rate: float | None,
-    reject: tuple[tuple[str, str, float], ...] = (),
+    reject: tuple[tuple[str, str, float], ...] = (), gravity_check: bool = True,
 ) -> TrackedFlight:
     """One point of a C3D file (see :mod:`.c3d_file`) as a flight: time from its frame numbers
     and rate, its up axis from Y_SCREEN unless ``vertical`` says, points not seen left out."""
@@ -1427,7 +1634,7 @@ def _c3d_flight(
     rows = [(int(f), f"{int(f)}\t{a!r}\t{b!r}\t{c!r}\t{r!r}\t{int(n)}")
             for f, (a, b, c), r, n in zip(frames, xyz.tolist(), residual.tolist(), cameras.tolist())]
     table = _Table(None, columns, rows, "\t")  # type: ignore[arg-type]  # no header line: errors name the file
-    opts = _Options(frame_rate=c3d.rate, vertical_is_default=vertical is None, reject=reject)
+    opts = _Options(frame_rate=c3d.rate, vertical_is_default=vertical is None, reject=reject, gravity_check=gravity_check)
     return _build(source, "c3d", table, up, None, notes, None, opts)
 
 
@@ -1451,6 +1658,7 @@ def read_flight(
     object: str | None = None,
     frame_rate: float | None = None,
     reject: str | Sequence[str] | None = None,
+    gravity_check: bool = True,
 ) -> TrackedFlight:
     """Read a tracked flight: a Tracker project (``.trk``, ``.trz``), a C3D file, a Logger Pro,
     Tracker, motion-capture (Vicon, Motive, Qualisys) or plain CSV export, or a headerless table
@@ -1472,7 +1680,7 @@ def read_flight(
                 fh.close()
                 _project_only_options(source, object, frame_rate, reject)
                 project = read_tracker_project(source, track)
-                return flight_from_project(project, track, vertical)
+                return flight_from_project(project, track, vertical, gravity_check)
             raw = head + fh.read(limit + 1 - len(head)) if len(head) == SNIFF_BYTES and (b"\x00" not in head or is_c3d(head)) else head
     except OSError as exc:
         # Same exception class, a message without Python's "[Errno N]".
@@ -1484,7 +1692,7 @@ def read_flight(
             raise TrackingFileError(source, None, f"track = {track!r}: a C3D file has points, chosen with --object NAME (object=)")
         if len(raw) > limit:
             raise TrackingFileError(source, None, f"file is larger than the {limit} bytes read at most (max_bytes); split it or raise the limit")
-        return _c3d_flight(raw, source, vertical, object, frame_rate, parse_reject(reject))
+        return _c3d_flight(raw, source, vertical, object, frame_rate, parse_reject(reject), gravity_check)
     if b"\x00" in head:
         if head.startswith((b"\xff\xfe", b"\xfe\xff")):
             raise TrackingFileError(source, None, "UTF-16 text: save the export as UTF-8 (or plain text) and try again")
@@ -1500,15 +1708,69 @@ def read_flight(
             project = parse_tracker_project(raw, source, track)
         except TrackerProjectError as exc:
             raise TrackingFileError(exc.source, exc.line, exc.problem) from None
-        return flight_from_project(project, track, vertical)
+        return flight_from_project(project, track, vertical, gravity_check)
     if track is not None:
         raise TrackingFileError(source, None, f"track = {track!r}: only Tracker projects (.trk, .trz) have tracks; this is a text table")
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError:
         text = raw.decode("latin-1")
+    text, joined = _join_residuals(source, text, limit)
     return parse_flight(text, source=source, format=format, vertical=vertical, data_set=data_set, columns=columns,
-                        object=object, frame_rate=frame_rate, reject=reject)
+                        object=object, frame_rate=frame_rate, reject=reject, gravity_check=gravity_check, _notes=joined)
+
+
+#: DLTdv and Argus save a point file and a residual file side by side: PREFIXxyzpts.csv and
+#: PREFIXxyzres.csv, one row per frame in both.
+_POINTS_SUFFIX, _RESIDUALS_SUFFIX = "xyzpts.csv", "xyzres.csv"
+
+
+def _join_residuals(source: str, text: str, limit: int) -> tuple[str, list[str]]:
+    """The text of a DLTdv / Argus ``*xyzpts.csv`` with the columns of the ``*xyzres.csv``
+    beside it appended (each point's residual as its quality column ``pt1_dltres``, or
+    ``ball_residual`` for Argus, which names the residual column by the point), and a note; the
+    text unchanged when there is no such file."""
+    folder, base = os.path.split(source)
+    if not base.lower().endswith(_POINTS_SUFFIX):
+        return text, []
+    want = (base[: -len(_POINTS_SUFFIX)] + _RESIDUALS_SUFFIX).lower()
+    try:
+        match = next((n for n in os.listdir(folder or ".") if n.lower() == want), None)
+    except OSError:
+        return text, []
+    if match is None:
+        return text, []
+    path = os.path.join(folder, match)
+    try:
+        with open(path, "rb") as fh:
+            res_raw = fh.read(limit + 1)
+        res_text = res_raw.decode("utf-8-sig", errors="replace")
+    except OSError as exc:
+        return text, [f"residual file {match} beside it not read: {exc.strerror or exc}"]
+    pts_lines = [ln for ln in text.splitlines() if ln.strip()]
+    res_lines = [ln for ln in res_text.splitlines() if ln.strip()]
+    if not pts_lines or not res_lines or "," not in pts_lines[0]:
+        return text, [f"residual file {match} beside it not used: it or the point file is empty or not comma-separated"]
+    if len(pts_lines) != len(res_lines):
+        return text, [f"residual file {match} beside it not used: {len(res_lines) - 1} rows for {len(pts_lines) - 1} "
+                      "frames of points (they were not saved together)"]
+    head = pts_lines[0].split(",")
+    while head and not head[-1].strip():  # MATLAB's writer leaves a comma after the last name
+        head.pop()
+    res_head = [c.strip().strip('"') for c in res_lines[0].split(",")]
+    while res_head and not res_head[-1]:
+        res_head.pop()
+    points = set(_wide_triples(head))
+    res_head = [f"{c}_residual" if c in points else c for c in res_head]
+    n, m = len(head), len(res_head)
+
+    def cells(line: str, k: int) -> list[str]:
+        c = line.split(",")[:k]
+        return c + [""] * (k - len(c))
+
+    out = [",".join(head + res_head)]
+    out += [",".join(cells(a, n) + cells(b, m)) for a, b in zip(pts_lines[1:], res_lines[1:])]
+    return "\n".join(out) + "\n", [f"residuals of each point from {match} (the DLT residual, in pixels)"]
 
 
 # ---------------------------------------------------------------------------------------------
