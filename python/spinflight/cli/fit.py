@@ -72,6 +72,10 @@ def register(sub: Any) -> None:
     p.add_argument("--start", type=_start, action="append", default=[], metavar="NAME=VALUE[,...]",
                    help="start (or fixed) value, one per flight for per-flight parameters (repeatable); "
                         "x0=X (y0=Y) holds a known launch position on the data's axes")
+    p.add_argument("--weight", metavar="COLUMN",
+                   help="weight each point by a quality column of the files: an error (residual, reprojection_error, "
+                        "dltres, sigma...) as 1/error^2, a camera count (ncams, cameras) as the count; the standard "
+                        "errors take the noise's size from the weighted residuals (relative weights)")
     add_tracking_options(p)
     add_model_options(p, launch=False)
     add_output_options(p)
@@ -107,6 +111,8 @@ def summary(result: FitResult) -> str:
     lines.append(f"fit       {'converged' if result.converged else 'NOT converged'} in "
                  f"{result.n_evaluations} model runs, {result.seconds * 1000:.0f} ms; "
                  f"rms {result.rms:.4f} m over {result.n_points} points; condition {result.condition:.3g}")
+    if result.weights is not None:
+        lines.append(f"weights   {result.weights}; weighted rms {result.weighted_rms:.4f} m (a point of mean weight)")
     width = max(len(k) for k in result.parameters)
     for name, p in result.parameters.items():
         tag = "" if p.free else "  (held)"
@@ -138,7 +144,8 @@ def run(args: argparse.Namespace) -> int:
     bounds = {parameter_name(k): v for k, v in args.bound}
     start = {parameter_name(k): v for k, v in start.items()}
     result = fit(flights, args.free, args.preset, start=start, bounds=bounds,
-                 initial_method=args.initial, ground=args.ground, spin_vector=spin_vector(args), **model)
+                 initial_method=args.initial, ground=args.ground, spin_vector=spin_vector(args),
+                 weights=args.weight, **model)
     title = "fitted: " + ", ".join(result.free)
 
     def extra() -> dict[str, Any]:

@@ -1,7 +1,7 @@
 """Least-squares fit of model parameters to one or several tracked flights.
 
-Residuals are model minus measurement in x and z at every measured time (metres, equal
-weights). Free parameters are chosen by name:
+Residuals are model minus measurement in x and z at every measured time (metres; equal
+weights, or per-point weights from a quality column with ``weights=``). Free parameters are chosen by name:
 
 - per flight (one value for each flight): ``speed``, ``angle``, ``height``, ``spin`` and ``t0``
   (the launch time on the data's clock: a time offset between model and video);
@@ -104,6 +104,10 @@ class FitResult:
     seconds: float
     comparisons: list[Comparison] = field(repr=False)
     preset: str | None = None
+    #: How the points were weighted (None: equally), e.g. "1/residual^2 (column 'pt1_dltres')".
+    weights: str | None = None
+    #: With weights: the weighted residuals' rms (m), the noise of a point of mean weight.
+    weighted_rms: float | None = None
 
     def value(self, name: str) -> float:
         return self.parameters[name].value
@@ -143,6 +147,8 @@ class FitResult:
                 for c in self.comparisons
             ],
             "preset": self.preset,
+            "weights": self.weights,
+            "weighted_rms": self.weighted_rms,
         }
 
 
@@ -196,6 +202,7 @@ class _Problem:
         shared: dict[str, Any],
         preset: str | None,
         ground: float | None,
+        sqrt_weights: np.ndarray | None = None,
     ) -> None:
         self.flights, self.inits, self.slots = flights, inits, slots
         self.launch, self.shared, self.preset, self.ground = launch, shared, preset, ground
@@ -205,6 +212,8 @@ class _Problem:
         sizes = [len(f) * len(a) for f, a in zip(flights, self.axes)]
         self.offsets = np.cumsum([0] + sizes)
         self.n_residuals = int(self.offsets[-1])
+        # per residual: the square root of its point's weight (None: equal weights)
+        self.sqrt_w = sqrt_weights
         self.evaluations = 0
         self._cache: tuple[np.ndarray, list[np.ndarray]] | None = None
 
@@ -267,7 +276,8 @@ class _Problem:
         return states
 
     def residuals(self, p: np.ndarray) -> np.ndarray:
-        return self._residuals(self.centre(p))
+        r = self._residuals(self.centre(p))
+        return r if self.sqrt_w is None else r * self.sqrt_w
 
     def _block(self, f: int, s: np.ndarray) -> np.ndarray:
         return np.concatenate([s[:, a] for a in self.axes[f]])
@@ -305,7 +315,7 @@ class _Problem:
                 else:
                     a, b, span = states[first], centre[f], steps[0]
                 jac[off[f]: off[f + 1], j] = (self._block(f, a[:, :3]) - self._block(f, b[:, :3])) / span
-        return jac
+        return jac if self.sqrt_w is None else jac * self.sqrt_w[:, None]
 
     def noise_signs(self) -> np.ndarray:
         """d(residual)/d(measured coordinate in the data's level frame), one per residual: the
@@ -405,6 +415,7 @@ def fit(
     ground: float | None = None,
     spin_vector: Sequence[float] | Sequence[Sequence[float]] | None = None,
     propagate: bool = True,
+    weights: str | Sequence[float] | Sequence[Sequence[float]] | None = None,
     **model: Any,
 ) -> FitResult:
     """Fit the ``free`` parameters to one or several tracked flights.
@@ -422,6 +433,13 @@ def fit(
     ``model`` holds other model keywords (``aero``, the ball, ``spin`` for every flight...).
     Fitting ``cd``/``cl`` needs ``aero="constant"``; ``cd_scale``/``cl_scale`` the Stepanek model.
     With ``aero="constant"`` the spin's size does not enter the model: ``spin`` cannot be free.
+
+    ``weights`` weights each point's residuals (all its coordinates) in the least squares: the
+    name of a quality column of the flights (see :func:`point_weights`: ``"residual"``,
+    ``"reprojection_error"``, ``"ncams"``...), or the weights themselves (1/sigma^2 of each point,
+    one array per flight). They are relative: the standard errors take the noise's size from the
+    weighted residuals, s^2 = sum(w r^2) / (residuals - free parameters), with the weights
+    scaled to a mean of one (as ``scipy.optimize.curve_fit`` with ``absolute_sigma=False``).
     """
     optimize = _require_scipy()
     t_begin = time.perf_counter()  # after the (one-off) scipy import
@@ -559,7 +577,13 @@ def fit(
     span = np.where(np.isfinite(hi_a - lo_a), hi_a - lo_a, 1.0)
     p0 = np.clip(p0, lo_a + 1e-10 * span, hi_a - 1e-10 * span)
 
-    problem = _Problem(flight_list, inits, slots, launch, shared, preset, ground)
+    weight_arrays, weight_text = _weights(flight_list, weights)
+    sqrt_w = None
+    if weight_arrays is not None:
+        mean = float(np.mean(np.concatenate(weight_arrays)))
+        sqrt_w = np.concatenate([np.tile(np.sqrt(w / mean), 3 if f.is_3d else 2)
+                                 for f, w in zip(flight_list, weight_arrays)])
+    problem = _Problem(flight_list, inits, slots, launch, shared, preset, ground, sqrt_w)
     res = optimize.least_squares(
         problem.residuals, p0, jac=lambda p: problem.jacobian(p, lo_a, hi_a), bounds=(lo_a, hi_a),
         method="trf", x_scale="jac", max_nfev=max_evaluations,
@@ -686,11 +710,15 @@ def fit(
         w = c.validity_warning()
         if w:
             warnings.append(f"{c.flight.name}: {w}")
+    r_m = r if sqrt_w is None else r / sqrt_w  # metres
+    n_all = max(sum(len(f) for f in flight_list), 1)
     return FitResult(
+        weights=weight_text,
+        weighted_rms=None if sqrt_w is None else float(np.sqrt(np.sum(r * r) / n_all)),
         parameters=parameters,
         free=tuple(labels),
         covariance=cov,
-        rms=float(np.sqrt(np.sum(r * r) / max(sum(len(f) for f in flight_list), 1))),
+        rms=float(np.sqrt(np.sum(r_m * r_m) / n_all)),
         converged=converged,
         identifiable=identifiable,
         message=message,
@@ -704,12 +732,71 @@ def fit(
     )
 
 
+def point_weights(flight: TrackedFlight, weights: str | Sequence[float]) -> tuple[np.ndarray, str]:
+    """Per-point weights (1/sigma^2, relative) of one flight and how they were made.
+
+    A quality column by name: an error (residual, reprojection error, rmse, sigma...) is taken
+    as proportional to the point's sigma, weight 1/value^2; a count of cameras (ncams,
+    cameras, views) as sigma proportional to 1/sqrt(count) (independent views averaged), weight
+    = count. A confidence or score (0..1) says nothing about the size of a point's error and is
+    refused as a weight (leave low ones out with ``reject=``). An array gives the weights
+    themselves. Every weight must be finite and > 0: a point without a quality value (an empty
+    cell), an error of 0 or a count of 0 is refused with its time. Raises ``ValueError``.
+    """
+    n = len(flight)
+    if isinstance(weights, str):
+        q = flight.quality_column(weights)
+        v = np.asarray(q.values, dtype=float)
+        where = f"{flight.name}: weights from column {q.text!r}"
+        if q.kind == "score":
+            raise ValueError(f"{where}: a confidence or score says nothing about the size of a point's error; "
+                             f"leave out the poor points instead (--reject '{weights}<LIMIT', reject=) or give weights yourself")
+        bad = np.flatnonzero(~np.isfinite(v) | (v <= 0) if q.kind == "error" else ~np.isfinite(v) | (v < 1))
+        if bad.size:
+            i = int(bad[0])
+            line = f", line {int(flight.lines[i])}" if flight.lines is not None else ""
+            allowed = "> 0" if q.kind == "error" else ">= 1 (cameras)"
+            raise ValueError(f"{where}: the point at t = {flight.t[i]:.6g} s{line} has {q.text} = {v[i]:g} "
+                             f"({bad.size} such points); a weight needs a value {allowed}: leave them out with "
+                             f"--reject (reject=) or give weights yourself")
+        if q.kind == "error":
+            return 1.0 / (v * v), f"1/{q.name}^2 (column {q.text!r})"
+        return v.copy(), f"{q.name} (column {q.text!r}: sigma ~ 1/sqrt(count))"
+    w = np.asarray(weights, dtype=float)
+    if w.shape != (n,):
+        raise ValueError(f"{flight.name}: weights must be one number per point ({n}), got shape {w.shape}")
+    bad = np.flatnonzero(~np.isfinite(w) | (w <= 0))
+    if bad.size:
+        raise ValueError(f"weights[{int(bad[0])}] = {w[bad[0]]:g} for {flight.name}: weights must be finite and > 0")
+    return w.copy(), "given per point"
+
+
+def _weights(
+    flights: Sequence[TrackedFlight], weights: str | Sequence[float] | Sequence[Sequence[float]] | None
+) -> tuple[list[np.ndarray] | None, str | None]:
+    if weights is None:
+        return None, None
+    if isinstance(weights, str):
+        made = [point_weights(f, weights) for f in flights]
+        return [w for w, _ in made], made[0][1]
+    items = list(weights)  # type: ignore[arg-type]
+    if len(flights) == 1 and items and np.ndim(items[0]) == 0:
+        items = [items]
+    if len(items) != len(flights):
+        raise ValueError(f"weights: give one array per flight ({len(flights)}), got {len(items)}")
+    made = [point_weights(f, w) for f, w in zip(flights, items)]  # type: ignore[arg-type]
+    return [w for w, _ in made], made[0][1]
+
+
 def _held_covariance(
     problem: _Problem, p: np.ndarray, r: np.ndarray, jac: np.ndarray, jtj_inv: np.ndarray,
     free: Sequence[str], given: set[str],
 ) -> tuple[np.ndarray | None, list[str], float]:
     """(J^T J)^-1-like matrix K K^T / s^2 of the free parameters when the launch values held at
     the data's estimate (and the always-held launch position x0, y0) carry their uncertainty.
+
+    With weights, J, J_h and the residuals are the weighted ones and M acts on the weighted noise
+    (M W^(-1/2)), whose variance is one s^2 for every point.
 
     The estimate is linear in the measurements of the first points, h = M e; the fit solves
     J dp = -(J_h dh + r_e) with r_e = S e, so dp = -(J^T J)^-1 J^T (J_h M + S) e and, for
@@ -741,7 +828,7 @@ def _held_covariance(
                 start = problem.offsets[f] + pos * nf
                 # measured point in the model frame = sign * (data - x0): dr/dx0 = -d(measured)/dx0
                 col[start: start + nf] = float(init.direction) if (name == "x0" and not init.is_3d) else 1.0
-                held_cols.append(col)
+                held_cols.append(col if problem.sqrt_w is None else col * problem.sqrt_w)
                 held_rows.append(m_f[k])
                 labels.append(f"{name}" + (f"[{f}]" if len(problem.flights) > 1 else ""))
                 continue
@@ -750,7 +837,8 @@ def _held_covariance(
             fd_slots.append(_Slot(name, f))
             fd_owner.append((f, k))
     if fd_slots:
-        ext = _Problem(problem.flights, problem.inits, fd_slots, *problem.unpack(p), problem.preset, problem.ground)
+        ext = _Problem(problem.flights, problem.inits, fd_slots, *problem.unpack(p), problem.preset, problem.ground,
+                       problem.sqrt_w)
         values = np.array([ext.launch[s.flight][s.name] for s in fd_slots])  # type: ignore[index]
         lo_h = np.full(len(values), -np.inf)
         hi_h = np.full(len(values), np.inf)
@@ -771,6 +859,9 @@ def _held_covariance(
     dof = r.size - both.shape[1]
     s2 = float(r_perp @ r_perp) / dof if dof > 0 else math.nan
     mh = np.stack(held_rows, axis=0)  # (h, m)
+    if problem.sqrt_w is not None:
+        # in the weighted problem the noise e' = W^(1/2) e has one variance: h = M e = M W^(-1/2) e'
+        mh = mh / problem.sqrt_w[None, :]
     signs = problem.noise_signs()  # dr/de
     # K = -(J^T J)^-1 J^T (J_h M + diag(signs)) (the sign does not matter for K K^T)
     a = jac.T @ jh_all  # (n, h)
