@@ -4,7 +4,7 @@ scipy flight of test_tracking_mocap, read by spinflight's own C3D reader.
 Float and integer point data (the integer kind quantised to the scale), a start frame > 1,
 points not seen on some frames (residual -1), camera masks, Y_SCREEN giving the up axis
 (``+Z`` as Vicon and QTM write, ``+Y`` as Motive writes), several points to choose from, and
-damaged files: a processor type other than Intel, a file cut short.
+damaged files: a processor type C3D does not know, a file cut short.
 """
 
 from __future__ import annotations
@@ -105,13 +105,14 @@ def test_c3d_choice_and_damage_one_line(tmp_path, capsys):
     assert err.count("\n") == 1 and "Traceback" not in err
     with pytest.raises(TrackingFileError, match="frame_rate = 100.0: a C3D file gives its own rate"):
         read_flight(path, object="Ball", frame_rate=100.0)
-    # the processor byte of the parameter section (block 2 here) set to DEC
+    # the processor byte of the parameter section (block 2 here) set to no processor C3D knows
+    # (DEC and MIPS files are read: test_tracking_c3d_processors.py)
     start = (data[0] - 1) * 512
-    dec = bytearray(data)
-    dec[start + 3] = 85
-    (tmp_path / "dec.c3d").write_bytes(bytes(dec))
-    with pytest.raises(TrackingFileError, match="processor type DEC: only C3D files in Intel byte order are read"):
-        read_flight(tmp_path / "dec.c3d", object="Ball")
+    odd = bytearray(data)
+    odd[start + 3] = 99
+    (tmp_path / "odd.c3d").write_bytes(bytes(odd))
+    with pytest.raises(TrackingFileError, match=r"processor type 99: not one of 84 \(Intel\), 85 \(DEC\), 86 \(MIPS\)"):
+        read_flight(tmp_path / "odd.c3d", object="Ball")
     (tmp_path / "cut.c3d").write_bytes(data[: len(data) // 2])
     with pytest.raises(TrackingFileError, match=r"the file ends after \d+ of its 132 frames"):
         read_flight(tmp_path / "cut.c3d", object="Ball")

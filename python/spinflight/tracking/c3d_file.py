@@ -17,8 +17,9 @@ A C3D file is a sequence of 512-byte blocks:
 - the data: per frame, x, y, z and a fourth word per point (low byte the residual in units of the
   scale, high byte the cameras that saw it, -1 for a point not seen), then the analog samples.
 
-Only Intel byte order is read (what Vicon Nexus, QTM and Motive write); files in DEC or MIPS
-order are refused with that said.
+The processor type says how numbers are stored: Intel (what Vicon Nexus, QTM and Motive write)
+little-endian integers and IEEE floats; MIPS (SGI) big-endian integers and IEEE floats; DEC (VAX)
+little-endian integers and VAX F floats (:func:`vax_f_to_float`).
 """
 
 from __future__ import annotations
@@ -57,6 +58,7 @@ class C3DPoints:
     x_screen: str | None
     y_screen: str | None
     is_float: bool
+    processor: str = "Intel"  # how the file stores numbers: Intel, DEC or MIPS
 
     @property
     def frames(self) -> np.ndarray:
@@ -68,14 +70,49 @@ def is_c3d(head: bytes) -> bool:
     return len(head) >= BLOCK and head[1] == KEY and 1 <= head[0] <= 64
 
 
-def _parameters(data: bytes, start: int) -> dict[str, dict[str, tuple[int, tuple[int, ...], bytes]]]:
-    """{group: {parameter: (type, dimensions, data bytes)}} of the parameter section."""
+def vax_f_to_float(words: np.ndarray) -> np.ndarray:
+    """VAX F floats (DEC C3D files) as numbers, from their 32 bits read as little-endian unsigned
+    integers. The longword holds, from bit 0: 7 high fraction bits, 8 exponent bits (excess 128),
+    the sign, then 16 low fraction bits; the value is (-1)^s x 0.1f (binary, hidden leading 1)
+    x 2^(e - 128). An exponent of 0 is zero (with the sign set: VAX's reserved operand, NaN)."""
+    w = np.asarray(words, dtype=np.uint64)
+    sign = (w >> np.uint64(15)) & np.uint64(1)
+    exponent = ((w >> np.uint64(7)) & np.uint64(0xFF)).astype(np.int64)
+    fraction = ((w & np.uint64(0x7F)) << np.uint64(16)) | (w >> np.uint64(16))
+    mantissa = (fraction | np.uint64(1 << 23)).astype(np.float64)  # 0.1f x 2^24
+    value = np.ldexp(mantissa, exponent - 128 - 24) * np.where(sign == 1, -1.0, 1.0)
+    return np.where(exponent == 0, np.where(sign == 1, np.nan, 0.0), value)
+
+
+@dataclass(frozen=True)
+class _Order:
+    """How a file stores numbers: the struct byte order and how its 32-bit floats read."""
+
+    char: str  # "<" or ">"
+    dec: bool  # VAX F floats
+
+    def floats(self, raw: bytes | np.ndarray) -> np.ndarray:
+        if self.dec:
+            return vax_f_to_float(np.frombuffer(raw, dtype="<u4"))
+        return np.frombuffer(raw, dtype=self.char + "f4").astype(float)
+
+    def float_at(self, data: bytes, pos: int) -> float:
+        return float(self.floats(data[pos:pos + 4])[0])
+
+
+def _order(data: bytes, start: int) -> tuple[_Order, str]:
+    """The number storage the parameter section's processor byte states (84 Intel, 85 DEC, 86 MIPS)."""
     if start + 4 > len(data):
         raise C3DError(f"the parameter section (block {start // BLOCK + 1}) lies beyond the end of the file")
-    n_blocks, processor = data[start + 2], data[start + 3]
-    if processor != 84:
-        name = PROCESSORS.get(processor, f"unknown ({processor})")
-        raise C3DError(f"processor type {name}: only C3D files in Intel byte order are read; export them with Intel (PC) order")
+    processor = data[start + 3]
+    if processor not in PROCESSORS:
+        raise C3DError(f"processor type {processor}: not one of 84 (Intel), 85 (DEC), 86 (MIPS); the file is damaged")
+    return _Order(">" if processor == 86 else "<", processor == 85), PROCESSORS[processor]
+
+
+def _parameters(data: bytes, start: int, order: _Order) -> dict[str, dict[str, tuple[int, tuple[int, ...], bytes]]]:
+    """{group: {parameter: (type, dimensions, data bytes)}} of the parameter section."""
+    n_blocks = data[start + 2]
     end = min(len(data), start + max(int(n_blocks), 1) * BLOCK)
     groups: dict[int, str] = {}
     params: list[tuple[int, str, tuple[int, tuple[int, ...], bytes]]] = []
@@ -89,7 +126,7 @@ def _parameters(data: bytes, start: int) -> dict[str, dict[str, tuple[int, tuple
         at = pos + 2 + n
         if at + 2 > end:
             break
-        (offset,) = struct.unpack_from("<h", data, at)
+        (offset,) = struct.unpack_from(order.char + "h", data, at)
         body = at + 2
         if gid < 0:
             groups[-gid] = name
@@ -112,7 +149,7 @@ def _parameters(data: bytes, start: int) -> dict[str, dict[str, tuple[int, tuple
     return out
 
 
-def _value(p: tuple[int, tuple[int, ...], bytes] | None) -> Any:
+def _value(p: tuple[int, tuple[int, ...], bytes] | None, order: _Order = _Order("<", False)) -> Any:
     """A parameter's value: text (or a list of texts for a 2-D char array), a number, or a list."""
     if p is None:
         return None
@@ -122,8 +159,11 @@ def _value(p: tuple[int, tuple[int, ...], bytes] | None) -> Any:
         if len(dims) >= 2 and dims[0] > 0:
             return [text[i:i + dims[0]].strip() for i in range(0, len(text), dims[0])]
         return text.strip()
-    fmt = {1: "b", 2: "h", 4: "f"}[kind]
-    values = list(struct.unpack("<" + fmt * (len(raw) // abs(kind)), raw))
+    if kind == 4:
+        values = [float(v) for v in order.floats(raw[: len(raw) // 4 * 4])]
+    else:
+        fmt = {1: "b", 2: "h"}[kind]
+        values = list(struct.unpack(order.char + fmt * (len(raw) // abs(kind)), raw))
     return values[0] if not dims or (len(values) == 1) else values
 
 
@@ -139,20 +179,23 @@ def read_c3d(data: bytes) -> C3DPoints:
     if not is_c3d(data):
         raise C3DError("not a C3D file (no key 0x50 in the header block)")
     param_block = data[0]
-    params = _parameters(data, (param_block - 1) * BLOCK)
+    order, processor = _order(data, (param_block - 1) * BLOCK)
+    params = _parameters(data, (param_block - 1) * BLOCK, order)
     point = params.get("POINT", {})
-    (n_points, analog_words, first, last, _gap, scale, data_block, _analog_per_frame, rate) = struct.unpack_from(
-        "<hhHHhfhhf", data, 2)
-    used = _value(point.get("USED"))
+    c = order.char
+    n_points, analog_words, first, last, _gap = struct.unpack_from(c + "hhHHh", data, 2)
+    data_block, _analog_per_frame = struct.unpack_from(c + "hh", data, 16)
+    scale, rate = order.float_at(data, 12), order.float_at(data, 20)
+    used = _value(point.get("USED"), order)
     if isinstance(used, int):
         n_points = used & 0xFFFF
-    scale_p = _value(point.get("SCALE"))
+    scale_p = _value(point.get("SCALE"), order)
     if isinstance(scale_p, float) and scale_p != 0.0:
         scale = scale_p
-    rate_p = _value(point.get("RATE"))
+    rate_p = _value(point.get("RATE"), order)
     if isinstance(rate_p, float) and rate_p > 0:
         rate = rate_p
-    start_p = _value(point.get("DATA_START"))
+    start_p = _value(point.get("DATA_START"), order)
     if isinstance(start_p, int) and start_p > 0:
         data_block = start_p
     if not (0 < n_points <= MAX_POINTS):
@@ -177,12 +220,12 @@ def read_c3d(data: bytes) -> C3DPoints:
     pts = frames[:, : 4 * n_points * word].copy()
     if is_float:
         with np.errstate(invalid="ignore", over="ignore"):  # damaged words: NaN, inf, huge
-            values = pts.view("<f4").reshape(n_frames, n_points, 4).astype(float)
+            values = order.floats(pts.tobytes()).reshape(n_frames, n_points, 4)
             xyz = values[:, :, :3]
             last = values[:, :, 3]
             fourth = np.where(np.isfinite(last) & (np.abs(last) < 2**31), last, -1.0).astype(np.int64)
     else:
-        values = pts.view("<i2").reshape(n_frames, n_points, 4).astype(np.int64)
+        values = pts.view(c + "i2").reshape(n_frames, n_points, 4).astype(np.int64)
         xyz = values[:, :, :3] * scale
         fourth = values[:, :, 3]
     unseen = (fourth < 0) | ~np.all(np.isfinite(xyz), axis=2)
@@ -191,7 +234,7 @@ def read_c3d(data: bytes) -> C3DPoints:
     cameras = np.where(unseen, 0, np.unpackbits(mask[..., None], axis=-1).sum(axis=-1))
     labels: list[str] = []
     for key in ["LABELS"] + [f"LABELS{k}" for k in range(2, 260)]:
-        more = _value(point.get(key))
+        more = _value(point.get(key), order)
         if more is None:
             break
         labels += [str(m) for m in more] if isinstance(more, list) else [str(more)]
@@ -201,8 +244,8 @@ def read_c3d(data: bytes) -> C3DPoints:
         units=_text(_value(point.get("UNITS"))) or "mm",
         xyz=np.asarray(xyz, dtype=float), residual=residual, cameras=np.asarray(cameras, dtype=int),
         x_screen=_text(_value(point.get("X_SCREEN"))), y_screen=_text(_value(point.get("Y_SCREEN"))),
-        is_float=is_float,
+        is_float=is_float, processor=processor,
     )
 
 
-__all__ = ["C3DError", "C3DPoints", "is_c3d", "read_c3d"]
+__all__ = ["C3DError", "C3DPoints", "is_c3d", "read_c3d", "vax_f_to_float"]

@@ -1611,7 +1611,8 @@ def _c3d_flight(
     chosen = "+".join(picked)
     xyz_all = c3d.xyz[np.arange(c3d.xyz.shape[0]), np.asarray(ks)[which]]
     notes = [f"C3D: point {chosen!r} of {len(c3d.labels)}, {c3d.rate:g} frames/s, frames {c3d.first_frame}.."
-             f"{c3d.first_frame + c3d.xyz.shape[0] - 1}, {'float' if c3d.is_float else 'integer'} data in {c3d.units}"]
+             f"{c3d.first_frame + c3d.xyz.shape[0] - 1}, {'float' if c3d.is_float else 'integer'} data in {c3d.units}"
+             + ("" if c3d.processor == "Intel" else f", {c3d.processor} number format")]
     if len(picked) > 1:
         notes.append("one track joined from pieces: " + ", ".join(
             f"{p!r} ({int(np.count_nonzero(seen_each[:, j]))} frames)" for j, p in enumerate(picked)))
