@@ -490,6 +490,51 @@ def _tabset_names(root: OSPObject) -> list[str]:
     return names
 
 
+def _reference_frame(
+    source: str, coords: CoordinateSystem, name: str, tracks: list[PointTrack], other: list[tuple[str, str]],
+    clip: ClipTiming, notes: list[str], unit: str = "m",
+) -> CoordinateSystem:
+    """The coordinate system of a Tracker reference frame: the project's own (saved as
+    ``coords``) with its origin on each frame at the image position of the point track ``name``
+    (saved as ``referenceframe``), as Tracker's ``ReferenceFrame.setOrigins`` places it: a frame
+    without a mark keeps the last one before it, frames before the first mark take the first; no
+    marks at all leave frame 0's origin. Angle and scale stay the project's."""
+    origin = next((t for t in tracks if t.name == name), None)
+    if origin is None:
+        kind = next((k for n, k in other if n == name), None)
+        if kind is None:
+            notes.append(f"the project names a reference frame {name!r} but has no track of that name: "
+                         "positions in its own coordinate system (as Tracker shows them then)")
+            return coords
+        raise TrackerProjectError(
+            source, f"the project's data are in the reference frame of {name!r}, a {kind} whose positions the "
+                    "project does not save; in Tracker set the reference frame back to the default and save again")
+    # the transform changes where the origin track has a mark or the project's own system a key
+    keys = np.unique(np.concatenate([[0], origin.frames, np.asarray(coords.key_frames)])).astype(int)
+
+    def origin_at(frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if not origin.frames.size:
+            return np.full(frames.size, coords.at(0).origin_x), np.full(frames.size, coords.at(0).origin_y)
+        at = np.clip(np.searchsorted(origin.frames, frames, side="right") - 1, 0, None)  # the mark at or before
+        return origin.image_x[at], origin.image_y[at]
+
+    ox, oy = origin_at(keys)
+    transforms = []
+    for n, x, y in zip(keys, ox, oy):
+        base = coords.at(int(n))
+        transforms.append(FrameTransform(float(x), float(y), base.angle, base.scale_x, base.scale_y))
+    # how far the origin moves in the project's own (fixed) coordinate system over the clip
+    steps = clip.frames
+    wx, wy = coords.image_to_world(steps, *origin_at(steps))
+    moved = float(np.max(np.hypot(wx - wx[0], wy - wy[0]))) if steps.size else 0.0
+    notes.append(
+        f"positions in the reference frame of {name!r}, as Tracker shows them: its origin follows that track's "
+        f"marks, {moved:.4g} {unit} from where it starts at most in the video's own coordinates (right for a camera "
+        "that moved, with the origin on something at rest; an origin on a moving object makes the flight in it "
+        "no free flight)")
+    return CoordinateSystem(tuple(int(n) for n in keys), tuple(transforms), False, coords.fixed_angle, coords.fixed_scale)
+
+
 def project_from_root(root: OSPObject, source: str, notes: list[str] | None = None) -> TrackerProject:
     """A :class:`TrackerProject` from the decoded root object of a ``.trk``."""
     if root.cls.endswith("TFrame"):
@@ -524,6 +569,9 @@ def project_from_root(root: OSPObject, source: str, notes: list[str] | None = No
             tapes.append(_tape(source, obj))
         else:
             other.append((str(obj.get("name") or kind), kind))
+    frame_name = root.get("referenceframe")
+    if isinstance(frame_name, str) and frame_name.strip():
+        coords = _reference_frame(source, coords, frame_name, tracks, other, clip, notes, unit)
     width, height = root.get("width"), root.get("height")
     size = (float(width), float(height)) if isinstance(width, (int, float)) and isinstance(height, (int, float)) else None
     version = root.get("semantic_version") or root.get("version")
