@@ -13,11 +13,12 @@ measure the deviations, and fit uncertain parameters with standard errors::
 from __future__ import annotations
 
 from .compare import Comparison, Deviations, compare
-from .fit import AERO, PER_FLIGHT, FitParameter, FitResult, fit
+from .fit import AERO, PER_FLIGHT, FitParameter, FitResult, fit, point_weights
 from .initial_state import InitialState, fit_initial_state, initial_state, paper_initial_state
 from .model import ModelStates, model_states
 from .outliers import OutlierReport, drop_outliers, find_outliers
 from .readers import (
+    QualityColumn,
     TrackedFlight,
     TrackingFileError,
     parse_flight,
@@ -38,6 +39,7 @@ __all__ = [
     "InitialState",
     "ModelStates",
     "OutlierReport",
+    "QualityColumn",
     "SyntheticFlight",
     "TrackedFlight",
     "TrackingFileError",
@@ -49,6 +51,7 @@ __all__ = [
     "initial_state",
     "model_states",
     "paper_initial_state",
+    "point_weights",
     "parse_flight",
     "read_flight",
     "synthetic_flight",

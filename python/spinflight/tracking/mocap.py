@@ -11,13 +11,14 @@ the programs write them:
   the units line (``,,mm,mm,mm``), then one row per frame; a marker not seen leaves its cells
   empty; a blank line ends the block. Nexus may write a ``Devices`` block (force plates,
   another rate) before it. Vicon's frame is z up.
-- **OptiTrack Motive** (CSV format version 1.1 to 1.25): one metadata line of key, value pairs
+- **OptiTrack Motive** (CSV format version 1.2 to 1.25): one metadata line of key, value pairs
   (``Format Version,1.23,Take Name,...,Export Frame Rate,240.000000,...,Length Units,Millimeters``),
   a blank line, rows labelled ``Type`` (``Rigid Body``, ``Rigid Body Marker``, ``Marker``,
   ``Bone``...), ``Name``, ``ID`` (and ``Parent`` in 1.24+) over the data columns, a row naming
   each column's quantity (``Rotation``, ``Position``, ``Mean Marker Error``, ``Marker Quality``),
   then ``Frame,Time (Seconds),X,Y,Z,...`` and the rows; occluded frames have empty cells.
-  Motive's frame is y up unless its export was set otherwise.
+  Motive's frame is y up unless its export was set otherwise. The older format 1.1 (Motive 1.x)
+  writes one typed line per frame instead (see :func:`_motive11`).
 - **Qualisys** QTM TSV (3D): ``KEY<tab>value`` lines (``NO_OF_FRAMES``, ``FREQUENCY``,
   ``MARKER_NAMES`` with one name per marker, ``TIME_STAMP``, ``EVENT``, ...; newer QTM starts
   with ``FILE_VERSION``), then either a column line (``Frame  Time  ball X  ball Y  ball Z``, or
@@ -93,6 +94,13 @@ def detect(numbered: Sequence[tuple[int, str]], start: int) -> str | None:
     head = _first_cell(first)
     if head == "Format Version" or head.startswith("Format Version"):
         return "motive"
+    if head.lower() in ("comment", "info", "righthanded", "lefthanded"):
+        # Motive 1.1: typed lines; a table whose header starts with "frame" is not one
+        typed = [_split(t, ",")[:2] for _, t in numbered[start:start + 400] if t.strip()]
+        if (any(c[0].lower() == "frame" for c in typed)
+                and any(c[0].lower() in ("righthanded", "lefthanded") or (len(c) > 1 and c[0].lower() == "info"
+                        and c[1].lower() in ("version", "framecount")) for c in typed)):
+            return "motive"
     if head.upper() in QUALISYS_FIRST_KEYS and "\t" in first:
         return "qualisys"
     if head.lower() in VICON_BLOCKS and start + 1 < len(numbered):
@@ -356,6 +364,102 @@ def _qualisys(numbered: Sequence[tuple[int, str]], start: int, obj: str | None) 
     )
 
 
+#: Row types of Motive's older CSV (format version 1.1, Motive 1.x and Arena): every line starts
+#: with its type.
+_MOTIVE11_ROWS = ("comment", "info", "righthanded", "lefthanded", "rigidbody", "frame")
+#: Fields of a rigid body and of a marker on a 1.1 frame line.
+_RB_FIELDS, _MARKER_FIELDS = 11, 5
+
+
+def _motive11(numbered: Sequence[tuple[int, str]], start: int, obj: str | None) -> MocapColumns:
+    """Motive's CSV format 1.1 (learned from two public readers of it that agree): lines typed
+    by their first cell: ``comment``, ``info,version,1.1``, ``info,framecount,N``,
+    ``info,rigidbodycount,K`` followed by K definitions ``rigidbody,name,id,markers,...``,
+    ``righthanded`` or ``lefthanded``, then per frame ``frame,index,time (s),K`` with K rigid
+    bodies of 11 fields (id, x, y, z, qx, qy, qz, qw, yaw, pitch, roll), a marker count and 5
+    fields per marker (x, y, z, id, name); a field holding ``#`` is not valid. No unit is
+    written (Motive 1.x exported metres) and the markers seen differ from frame to frame: the
+    object is a marker (by name, or ``id N`` when it has none) or a rigid body (by name)."""
+    version = None
+    left = False
+    bodies: dict[str, str] = {}  # rigid body id -> name
+    frames: list[tuple[int, list[str]]] = []
+    for line_no, text in numbered[start:]:
+        cells = _split(text, ",")
+        kind = cells[0].lower() if cells else ""
+        if kind == "info" and len(cells) > 2 and cells[1].lower() == "version":
+            version = cells[2]
+        elif kind == "lefthanded":
+            left = True
+        elif kind == "rigidbody" and not frames and len(cells) > 2:
+            bodies[cells[2]] = cells[1] or f"rigid body {cells[2]}"
+        elif kind == "frame":
+            frames.append((line_no, cells))
+    if not frames:
+        raise MocapError(None, "Motive 1.1 export without frame lines")
+    names: dict[str, str] = {}  # object name -> kind
+    seen: list[dict[str, tuple[str, str, str]]] = []  # per frame: object name -> x, y, z
+    times: list[str] = []
+    for line_no, cells in frames:
+        here: dict[str, tuple[str, str, str]] = {}
+        try:
+            n_rb = int(cells[3])
+            k = 4
+            for _ in range(max(n_rb, 0)):
+                f = cells[k:k + _RB_FIELDS]
+                name = bodies.get(f[0], f"rigid body {f[0]}") if f else ""
+                names.setdefault(name, "rigid body")
+                if len(f) == _RB_FIELDS and not any("#" in c for c in f[1:4]):
+                    here[name] = (f[1], f[2], f[3])
+                k += _RB_FIELDS
+            n_markers = int(cells[k])
+            k += 1
+            for _ in range(max(n_markers, 0)):
+                f = cells[k:k + _MARKER_FIELDS]
+                if len(f) < _MARKER_FIELDS:
+                    raise IndexError
+                name = f[4] or f"id {f[3]}"
+                names.setdefault(name, "marker")
+                if not any("#" in c for c in f[:3]):
+                    here[name] = (f[0], f[1], f[2])
+                k += _MARKER_FIELDS
+        except (IndexError, ValueError):
+            raise MocapError(line_no, "Motive 1.1 frame line cut short or damaged (its counts of rigid bodies and "
+                                      "markers do not match its fields)") from None
+        seen.append(here)
+        times.append(cells[2] if len(cells) > 2 else "")
+    listed = list(names)
+    # a marker without a name is "id N": --object N finds it too
+    wanted = [f"id {w.strip()}" if w is not None and w.strip().isdigit() and f"id {w.strip()}" in names else w
+              for w in (pieces(obj) or [obj])]
+    try:
+        chosen = [choose_object(listed, w, "object", names) for w in wanted]
+    except MocapError as exc:
+        raise MocapError(frames[0][0], exc.problem) from None
+    rows: list[tuple[int, str]] = []
+    counts = [0] * len(chosen)
+    for (line_no, _), here, t in zip(frames, seen, times):
+        hits = [j for j, c in enumerate(chosen) if c in here]
+        if len(hits) > 1:
+            raise MocapError(line_no, f"pieces {chosen[hits[0]]!r} and {chosen[hits[1]]!r} are both seen on this frame: "
+                                      "they are two objects, not pieces of one track")
+        x, y, z = here[chosen[hits[0]]] if hits else ("", "", "")
+        if hits:
+            counts[hits[0]] += 1
+        if left and z:
+            z = z[1:] if z.startswith("-") else "-" + z  # a left-handed frame made right-handed
+        rows.append((line_no, ",".join((t, x, y, z))))
+    label = "+".join(chosen)
+    notes = [f"OptiTrack Motive CSV format {version or '1.1'} (one line per frame): {names[chosen[0]]} {label!r} "
+             f"of {len(listed)} objects; no length unit written: metres (Motive 1.x's unit)"]
+    if len(chosen) > 1:
+        notes.append("one track joined from pieces: " + ", ".join(f"{c!r} ({n} frames)" for c, n in zip(chosen, counts)))
+    if left:
+        notes.append("the export is left-handed: its z taken negative to make the frame right-handed")
+    return MocapColumns("motive", (0, "time", "s"), {a: (j + 1, f"{label} {a.upper()}") for j, a in enumerate("xyz")},
+                        "m", rows, ",", frames[0][0], vertical="y", notes=notes)
+
+
 def pieces(obj: str | None) -> list[str] | None:
     """``"Unlabeled 1000+Unlabeled 1003"`` -> the names of the pieces of one track (None: no +)."""
     if obj is None or "+" not in obj:
@@ -415,6 +519,8 @@ def parse(numbered: Sequence[tuple[int, str]], start: int, fmt: str, obj: str | 
     """The columns of the object ``obj`` (None: the only one) of a ``fmt`` export; ``A+B``
     joins the pieces of one track."""
     reader = {"vicon": _vicon, "motive": _motive, "qualisys": _qualisys}[fmt]
+    if fmt == "motive" and _first_cell(numbered[start][1].lstrip("\ufeff")).lower() in ("comment", "info", "righthanded", "lefthanded"):
+        return _motive11(numbered, start, obj)  # pieces joined there: its rows differ per object
     names = pieces(obj)
     if names is None:
         return reader(numbered, start, obj)

@@ -21,7 +21,12 @@ Formats (``format=None`` detects them):
 
 A wide table with one column triple per tracked point (``ball_x, ball_y, ball_z, ball_error,
 ball_ncams``, as anipose writes, with a frame column ``fnum``) reads the point named by
-``object=``, its quality columns under their plain names (``error``, ``ncams``).
+``object=``, its quality columns under their plain names (``error``, ``ncams``). DLTdv and Argus
+``*xyzpts.csv`` (``pt1_X,pt1_Y,pt1_Z`` or ``ball_x,...``, no time column: row k is frame k from
+1, timed by ``frame_rate=``) are such tables; the ``*xyzres.csv`` saved beside one is joined to it
+as each point's residual. ``kinovea``: Kinovea trajectory exports (see :mod:`.kinovea`), CSV
+(``"Time","ball/0/X","ball/0/Y"``) or gnuplot text, their millisecond-rounded times put back on
+the video's frame clock.
 
 The up axis may point down in the file (``vertical="-y"``: a camera frame with y down); the
 level frame then takes its negative as up. Every flight read is checked against gravity (see
