@@ -116,3 +116,31 @@ def test_kinovea_in_the_cli(tmp_path, capsys):
     assert main(["compare", str(path), "--object", "ball", "--columns", "t,x (cm),y (cm)", "--spin", "1800"]) == 0
     out = capsys.readouterr().out
     assert "read     times rounded to the millisecond" in out and math.isfinite(float(out.count("flight")))
+
+
+@pytest.mark.parametrize("name, data, message", [
+    ("a.kva", b'<?xml version="1.0" encoding="utf-8"?>\n<KinoveaVideoAnalysis><FormatVersion>2.0</FormatVersion>'
+              b"<Tracks><Track><TrackPointList Count=\"0\"/></Track></Tracks></KinoveaVideoAnalysis>",
+     r"a Kinovea annotation file \(\.kva\): export the trajectory from Kinovea as CSV"),
+    ("a.xml", b'<?xml version="1.0"?>\n<?mso-application progid="Excel.Sheet"?>\n'
+              b'<Workbook xmlns="urn:schemas-microsoft-com:office:spreadsheet"><Worksheet/></Workbook>',
+     r"an Excel 2003 XML workbook \(SpreadsheetML"),
+])
+def test_kinovea_files_that_are_not_tables_say_what_to_export(tmp_path, name, data, message):
+    path = tmp_path / name
+    path.write_bytes(data)
+    with pytest.raises(TrackingFileError, match=message):
+        read_flight(path)
+
+
+def test_spreadsheet_workbooks_say_to_save_as_csv(tmp_path):
+    import zipfile
+
+    for name, members in (("t.xlsx", {"[Content_Types].xml": "x", "xl/workbook.xml": "x"}),
+                          ("t.ods", {"mimetype": "application/vnd.oasis.opendocument.spreadsheet", "content.xml": "x"})):
+        path = tmp_path / name
+        with zipfile.ZipFile(path, "w") as zf:
+            for k, v in members.items():
+                zf.writestr(k, v)
+        with pytest.raises(TrackingFileError, match=r"(Excel workbook|OpenDocument spreadsheet).*save the sheet .* as CSV"):
+            read_flight(path)

@@ -32,7 +32,8 @@ def curve_report(args: argparse.Namespace, result: Any, flights: list[Any], star
             elif name in result.parameters:
                 fitted_start[name] = result.parameters[name].value
         points = per_flight_estimates(flights, list(result.free), args.preset,
-                                      fitted_start, model, coefficient, initial_method=args.initial)
+                                      fitted_start, model, coefficient, initial_method=args.initial,
+                                      weights=getattr(args, "weight", None))
     top = max([1.0] + [p.s_range[1] * 1.05 for p in points])
     curve = coefficient_curve(result, model, args.preset, coefficient, np.linspace(0.0, top, 101))
     rows = [f"{label}(S) = " + ", ".join(f"{curve.value[i]:.4f} ± {curve.sigma[i]:.4f} at S = {curve.s[i]:.2f}"

@@ -631,6 +631,13 @@ def _root(data: bytes, source: str, notes: list[str] | None = None) -> OSPObject
     except ValueError as exc:
         raise TrackerProjectError(source, str(exc)) from None
     if el.tag != "object":
+        tag = el.tag.rsplit("}", 1)[-1]
+        if tag == "KinoveaVideoAnalysis":
+            raise TrackerProjectError(source, "a Kinovea annotation file (.kva): export the trajectory from Kinovea as CSV "
+                                              "(File > Export to spreadsheet, or the CSV of the Linear kinematics dialog) and read that")
+        if tag == "Workbook":
+            raise TrackerProjectError(source, "an Excel 2003 XML workbook (SpreadsheetML, as Kinovea's Excel export writes): "
+                                              "save the sheet with the flight as CSV and read that")
         raise TrackerProjectError(source, f"XML whose root element is <{el.tag[:40]}>, not a Tracker project (<object class=\"{_PANEL}\">)")
     return _decode_object(source, el)
 
@@ -663,6 +670,11 @@ def _from_zip(fh: Any, source: str, track: str | None = None) -> TrackerProject:
         with zipfile.ZipFile(fh) as zf:
             infos = [i for i in zf.infolist() if i.filename.lower().endswith(".trk") and not i.is_dir()]
             if not infos:
+                members = {i.filename for i in zf.infolist()}
+                if "xl/workbook.xml" in members or "content.xml" in members and "mimetype" in members:
+                    kind = "an Excel workbook (.xlsx)" if "xl/workbook.xml" in members else "an OpenDocument spreadsheet (.ods)"
+                    raise TrackerProjectError(source, f"{kind}, not a table of text: save the sheet with the flight as CSV "
+                                                      "(or export CSV from the tracking program) and read that")
                 names = ", ".join(i.filename for i in zf.infolist()[:10]) or "nothing"
                 raise TrackerProjectError(source, f"zip archive with no Tracker project (.trk) in it; it holds {names}")
             infos = sorted(infos, key=lambda i: (i.filename.count("/"), i.filename))[:MAX_ARCHIVE_PROJECTS]
