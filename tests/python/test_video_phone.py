@@ -150,7 +150,7 @@ def test_row_time():
 
 @pytest.mark.parametrize("value, message", [
     ("0.05", "rolling shutter = 0.05 s is not allowed: the readout must lie within +-1/fps = +-0.03333 s"),
-    ("0.01,diagonal", "the readout direction after the comma must be rows or columns"),
+    ("0.01,diagonal", "the readout direction after the comma must be sensor, rows or columns"),
     ("nan", "is not a finite number"),
 ])
 def test_rolling_shutter_bad_values(tmp_path_factory, capsys, value, message):

@@ -57,11 +57,11 @@ def seed_point(text: str) -> tuple[float, float, int | None]:
 
 
 def readout_option(text: str) -> tuple[float, str]:
-    """``READOUT`` or ``READOUT,rows|columns`` (s)."""
+    """``READOUT`` or ``READOUT,sensor|rows|columns`` (s)."""
     body, _, axis = text.partition(",")
-    axis = axis.strip().lower() or "rows"
-    if axis not in ("rows", "columns"):
-        raise argparse.ArgumentTypeError(f"{text!r}: the readout direction after the comma must be rows or columns")
+    axis = axis.strip().lower() or "sensor"
+    if axis not in ("sensor", "rows", "columns"):
+        raise argparse.ArgumentTypeError(f"{text!r}: the readout direction after the comma must be sensor, rows or columns")
     value = finite_float(body)
     return value, axis
 
@@ -173,10 +173,12 @@ def register(sub: Any) -> None:
                    "which is DISTANCE m from the camera; corrects the scale for the ball's plane")
     add_video_options(p, "background")
     add_track_options(p)
-    p.add_argument("--rolling-shutter", type=readout_option, metavar="READOUT[,columns]",
-                   help="the camera's rolling-shutter readout time in s, from the top image row to the bottom one "
-                   "(negative: bottom to top; ',columns' for left to right, a phone filming in portrait); each "
-                   "centre's time becomes its row's (phones: 0.01-0.03 s; default 0, a global shutter)")
+    p.add_argument("--rolling-shutter", type=readout_option, metavar="READOUT[,rows|columns]",
+                   help="the camera's rolling-shutter readout time in s, from the first sensor row to the last "
+                   "(negative: the other way); the sensor's rows are the rows stored in the file, turned with "
+                   "the frames when the file carries a rotation flag (a phone filming in portrait); ',rows' or "
+                   "',columns' name the rows or columns as the frames are shown instead; each centre's time "
+                   "becomes its row's (phones: 0.01-0.03 s; default 0, a global shutter)")
     p.add_argument("--frames", metavar="FILE.csv", dest="frames_csv",
                    help="write one row per frame: status (ball/empty/outlier/hidden/repeat), candidates, chosen centre, score")
     p.add_argument("--reject-sigma", type=finite_float, default=6.0,
@@ -240,7 +242,7 @@ def run(args: argparse.Namespace) -> int:
         camera=camera,
         plane_offset=tuple(args.plane_offset) if args.plane_offset else None,
         rolling_shutter=args.rolling_shutter[0] if args.rolling_shutter else 0.0,
-        readout_axis=args.rolling_shutter[1] if args.rolling_shutter else "rows",
+        readout_axis=args.rolling_shutter[1] if args.rolling_shutter else "sensor",
     )
     result.write_csv(out)
     if args.frames_csv:
@@ -254,7 +256,8 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(summary)
         return 0
-    print(f"video       {args.video}: {summary['frames']} frames, {result.width}x{result.height} px, "
+    turned = f", turned {result.rotation} deg clockwise as the file asks" if result.rotation else ""
+    print(f"video       {args.video}: {summary['frames']} frames, {result.width}x{result.height} px{turned}, "
           f"{result.fps:g} fps ({result.time_source})")
     print(f"ball        {summary['accepted']} frames tracked (frames {summary['first_tracked_frame']}..{summary['last_tracked_frame']}), "
           f"{summary['rejected']} with clutter only or an outlier, {summary['missing']} without any candidate; "

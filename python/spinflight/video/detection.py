@@ -43,7 +43,12 @@ class NoBallError(ValueError):
 
 @dataclass(frozen=True)
 class VideoInfo:
-    """What the container says: size, frame count (0 when unknown), frame rate (NaN when unknown)."""
+    """What the container says: size, frame count (0 when unknown), frame rate (NaN when unknown).
+
+    ``rotation``: degrees (0, 90, 180 or 270, clockwise) by which the reader turned the stored
+    frames to show them upright, as the file's display-matrix flag asks (a phone filming in
+    portrait stores landscape sensor frames and this flag). Width, height and every pixel
+    coordinate are those of the turned frames, as a player shows them."""
 
     path: str
     width: int
@@ -51,6 +56,7 @@ class VideoInfo:
     frame_count: int
     fps: float
     codec: str
+    rotation: int = 0
 
 
 #: File signatures of still-image formats that OpenCV would open as a one-frame "video".
@@ -96,6 +102,11 @@ def open_video(path: str) -> tuple[Any, VideoInfo]:
     fourcc = int(cap.get(cv2.CAP_PROP_FOURCC))
     codec = "".join(chr((fourcc >> (8 * i)) & 0xFF) for i in range(4)).strip("\x00 ") if fourcc > 0 else ""
     fps = float(cap.get(cv2.CAP_PROP_FPS))
+    # OpenCV's FFmpeg reader applies the display rotation by default and reports it.
+    turned = 0
+    if getattr(cv2, "CAP_PROP_ORIENTATION_META", None) is not None and cap.get(cv2.CAP_PROP_ORIENTATION_AUTO) != 0:
+        meta = cap.get(cv2.CAP_PROP_ORIENTATION_META)
+        turned = int(round(meta)) % 360 if math.isfinite(meta) and int(round(meta)) % 90 == 0 else 0
     info = VideoInfo(
         path=path,
         width=int(frame.shape[1]),
@@ -103,6 +114,7 @@ def open_video(path: str) -> tuple[Any, VideoInfo]:
         frame_count=max(int(cap.get(cv2.CAP_PROP_FRAME_COUNT)), 0),
         fps=fps if math.isfinite(fps) and fps > 0 else math.nan,
         codec=codec,
+        rotation=turned,
     )
     # Start again from a fresh capture rather than seeking back: seeking trusts the container's
     # index and frame count, which can be wrong (a frame would be skipped).
@@ -161,10 +173,42 @@ def frame_times(
             raise ValueError(f"fps = {fps!r} is not allowed: it must be > 0 and finite")
         return index / fps, fps, "frame index / --fps"
     if np.all(np.isfinite(stamps)) and len(stamps) > 2 and np.all(np.diff(stamps) > 0):
+        even = even_in_ticks(index, stamps, container_fps)
+        if even is not None:
+            return even, 1.0 / float(np.median(np.diff(even) / np.diff(index))), "container timestamps (even rate, " \
+                "read through their 1 ms rounding)"
         return stamps.copy(), 1.0 / float(np.median(np.diff(stamps))), "container timestamps"
     if math.isfinite(container_fps) and container_fps > 0:
         return index / container_fps, container_fps, "frame index / container frame rate"
     raise ValueError("the video has no usable timestamps or frame rate: give --fps")
+
+
+#: Containers that store times in whole milliseconds (Matroska/WebM, AVI's index, some muxers).
+TICK = 1e-3
+
+
+def even_in_ticks(index: np.ndarray, stamps: np.ndarray, rate: float = math.nan) -> np.ndarray | None:
+    """The times of an even frame rate stored in whole milliseconds (Matroska's default): 30 fps
+    becomes 0, 33, 67, 100 ms, up to half a millisecond off, which at 1000 px/s is half a
+    pixel of scatter along the flight. When every stamp is a whole millisecond and a line in
+    the frame index passes within half a millisecond (and a bit) of all of them, the line's
+    times; else None (a variable frame rate, or times stored finer, are kept as stored). The
+    line's slope is the container's frame ``rate`` when the stamps allow it (a fitted slope is
+    off by the rounding's leverage), its offset the middle of the rounding's range."""
+    if len(stamps) < 4:
+        return None
+    ticks = stamps / TICK
+    if float(np.max(np.abs(ticks - np.round(ticks)))) > 1e-6:
+        return None
+    a = np.column_stack([np.ones(len(index)), index - index[0]])
+    coef, *_ = np.linalg.lstsq(a, stamps, rcond=None)
+    if coef[1] <= 2 * TICK or float(np.max(np.abs(stamps - a @ coef))) > 0.5 * TICK + 1e-6:
+        return None
+    if math.isfinite(rate) and rate > 0:
+        rest = stamps - (index - index[0]) / rate
+        if float(np.ptp(rest)) <= TICK + 1e-6:
+            return (index - index[0]) / rate + 0.5 * (float(rest.max()) + float(rest.min()))
+    return a @ coef
 
 
 def median_background(

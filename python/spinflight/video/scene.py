@@ -447,6 +447,7 @@ def toss_video(
     repeat: Sequence[int] = (),
     roll: float = 0.0,
     zoom: float = 0.0,
+    frame_times: Sequence[float] | None = None,
 ) -> dict[str, Any]:
     """A ball tossed by hand in front of a flickering metre stick, filmed side-on by a phone.
 
@@ -455,7 +456,9 @@ def toss_video(
     behind the flight), ``crossing`` (a stick swung through the view in front of the ball, after
     the apex), ``readout`` (s, a rolling shutter), ``mains`` (the lamps' light ripple at 100 Hz)
     ``repeat`` (frames that repeat the one before), ``roll`` and ``zoom`` (a camera that turns
-    and moves along its axis as well as ``shake``: see :class:`Scene`). A fast, steep toss (``speed`` 5.2, ``angle`` 80) leaves the top of the frame and
+    and moves along its axis as well as ``shake``: see :class:`Scene`), ``frame_times`` (s, increasing:
+    the frames' own times instead of ``n / fps``, for a variable frame rate or frames the phone
+    dropped; the file is still written at ``fps``, re-time it with a muxer). A fast, steep toss (``speed`` 5.2, ``angle`` 80) leaves the top of the frame and
     falls back into it.
 
     The metre stick stands at the left, its ends at (90, 425) and (90, 55) px (1 m = 370 px): the
@@ -478,6 +481,10 @@ def toss_video(
                       diameter=diameter, mass=mass, max_time=max(1.5, duration + 0.1))
     release = 0.5 - 0.37 / fps  # between two frames
     times = np.arange(int(round(duration * fps))) / fps
+    if frame_times is not None:
+        times = np.asarray(frame_times, dtype=float)
+        if times.ndim != 1 or len(times) < 2 or not np.all(np.diff(times) > 0):
+            raise ValueError("frame_times must be an increasing sequence of at least 2 times (s)")
     vx, vz = speed * math.cos(math.radians(angle)), speed * math.sin(math.radians(angle))
     ppm = 370.0
     # The hand: rises with the ball to the release, slows and drops out of view.

@@ -330,6 +330,8 @@ class TrackResult:
     marks: np.ndarray | None = None  # calibration points in the video's pixels
     rolling_shutter: float = 0.0  # readout time (s) the centres' times were corrected for
     readout_axis: str = "rows"
+    rotation: int = 0  # degrees clockwise the reader turned the stored frames (the file's display flag)
+    clock_jumps: list[dict[str, Any]] = field(default_factory=list)  # see _mend_clock
 
     @property
     def x(self) -> np.ndarray:
@@ -371,6 +373,8 @@ class TrackResult:
             "plane_scale": self.plane_scale,
             "rolling_shutter_s": self.rolling_shutter,
             "readout_axis": self.readout_axis,
+            "rotation_deg": self.rotation,
+            "clock_jumps": [dict(j) for j in self.clock_jumps],
             "warnings": list(self.warnings),
         }
 
@@ -655,12 +659,28 @@ def uneven_intervals(stamps: np.ndarray) -> tuple[float, float] | None:
     return (float(d.min()), float(d.max())) if float(d.max() - d.min()) > UNEVEN * med else None
 
 
+#: How the stored frames' rows (a sensor's readout lines) lie in frames the reader turned by
+#: 0/90/180/270 degrees clockwise: the axis of the turned frame and the readout's sign there.
+SENSOR_ROWS = {0: ("rows", 1.0), 90: ("columns", -1.0), 180: ("rows", -1.0), 270: ("columns", 1.0)}
+
+
+def sensor_readout(readout: float, axis: str, rotation: int) -> tuple[float, str]:
+    """(readout, axis) in the frames as read, for a readout given along ``axis``: "sensor" is
+    the rows as stored in the file (the camera's sensor rows, what a phone's readout time
+    refers to), which the reader turned by ``rotation`` degrees with the frame; "rows" and
+    "columns" are the turned frame's own."""
+    if axis != "sensor":
+        return readout, axis
+    along, sign = SENSOR_ROWS.get(int(rotation) % 360, ("rows", 1.0))
+    return sign * readout, along
+
+
 def row_time(pixel: np.ndarray, readout: float, axis: str, width: int, height: int, fps: float) -> np.ndarray:
     """Time (s) from a frame's time (its middle row's) to when a rolling shutter exposed the row
     of each centre: readout x (row / (height - 1) - 1/2), with columns for ``axis="columns"``.
     A readout longer than a frame is impossible (the next frame's rows would be read first)."""
     if axis not in ("rows", "columns"):
-        raise ValueError(f"readout axis = {axis!r} is not allowed: choose rows or columns")
+        raise ValueError(f"readout axis = {axis!r} is not allowed: choose sensor, rows or columns")
     if not math.isfinite(readout) or abs(readout) > 1.0 / fps:
         raise ValueError(f"rolling shutter = {readout!r} s is not allowed: the readout must lie within "
                          f"+-1/fps = +-{1.0 / fps:.4g} s (a frame is read out before the next one starts)")
@@ -668,6 +688,78 @@ def row_time(pixel: np.ndarray, readout: float, axis: str, width: int, height: i
         return np.zeros(len(pixel))
     coord, n = (pixel[:, 1], height) if axis == "rows" else (pixel[:, 0], width)
     return readout * (np.asarray(coord, dtype=float) / max(n - 1, 1) - 0.5)
+
+
+def _across_drops(chain: dict[int, int], choose: Any, times: np.ndarray, rate: float, counts: list[int]) -> dict[int, int]:
+    """The chain continued across frames the camera dropped at either of its ends: a dropped
+    frame makes the ball jump a frame's motion, which the chooser's gates refuse, so the flight
+    breaks there. Where frames with candidates lie beyond an end, the chooser runs again with
+    the times beyond shifted by 1..MAX_DROP frames; a chain that then reaches at least SIDE
+    frames further is taken (its times are judged afterwards from the chain, see _mend_clock)."""
+    from .clock import MAX_DROP, SIDE
+
+    n = len(times)
+    for _ in range(3):
+        lo, hi = min(chain), max(chain)
+        best = chain
+        for edge, beyond in ((lo, range(max(lo - 2 * SIDE, 0), lo)), (hi + 1, range(hi + 1, min(hi + 1 + 2 * SIDE, n)))):
+            if sum(1 for p in beyond if counts[p] > 0) < SIDE:
+                continue
+            for k in range(1, MAX_DROP + 1):
+                at = times.copy()
+                at[edge:] += k / rate
+                grown = choose(at)
+                reach = sum(1 for p in grown if (p < lo if edge == lo else p > hi))
+                if reach >= SIDE and len(grown) >= len(best) + SIDE and set(chain) <= set(grown) | set(range(lo, hi + 1)):
+                    best = grown
+        if best is chain:
+            break
+        chain = best
+    return chain
+
+
+def _mend_clock(times: np.ndarray, t: np.ndarray, px: np.ndarray, seen: np.ndarray, chain_pos: np.ndarray,
+                index: np.ndarray, rate: float, source: str) -> tuple[np.ndarray, np.ndarray, list[str], list[dict[str, Any]]]:
+    """Frames dropped without a copy (clock.py): the times of every frame from a whole-frame
+    jump of the flight on are moved that many frame intervals later, with a warning; a jump
+    that is not a whole number of frames is only reported. Returns the frames' times, the
+    chained centres' times, warnings and the jumps (JSON-ready)."""
+    from .clock import find_jumps
+
+    if len(seen) < 12:
+        return times, t, [], []
+    _, sigma = reject_outliers(t[seen], px[seen])
+    noise = sigma / 1.2 if math.isfinite(sigma) else math.nan  # leave-one-out residuals are ~1.2 sigma
+    found = find_jumps(t[seen], px[seen], 1.0 / rate, noise)
+    if not found:
+        return times, t, [], []
+    times, t = times.copy(), t.copy()
+    warnings, out = [], []
+    for jump in found:
+        k = int(seen[jump.at])
+        first = int(chain_pos[k])
+        before = int(index[chain_pos[int(seen[jump.at - 1])]])
+        after = int(index[first])
+        where = f"frame {after}" if after == before + 1 else f"frames {before} and {after}"
+        detail = (f"rms about a smooth flight {jump.rms_before:.2g} px with the times as read, {jump.rms_after:.2g} px "
+                  f"with the jump")
+        if jump.frames:
+            times[first:] += jump.shift
+            t[chain_pos >= first] += jump.shift
+            s = "s" if jump.frames > 1 else ""
+            warnings.append(
+                f"{jump.frames} frame{s} dropped before {where}: the ball jumps {jump.frames} frame interval{s} of motion "
+                f"there with no copy left in the clip, so the clock ({source}) ran {jump.frames} frame{s} behind from "
+                f"frame {after} on; those times were moved {1e3 * jump.shift:.4g} ms later ({detail})")
+        else:
+            warnings.append(
+                f"the flight's clock jumps by {1e3 * jump.shift:.3g} ms ({rate * jump.shift:.2f} frame intervals) before "
+                f"{where}: not a whole number of frames, so not a dropped frame but uneven times read as even "
+                f"ones ({source}); the times were left as they are and the fit will be off ({detail}): use the "
+                "container's timestamps (leave --fps out) or check the frame rate")
+        out.append({"frame": after, "previous_frame": before, "shift_s": jump.shift, "dropped_frames": jump.frames,
+                    "rms_before_px": jump.rms_before, "rms_after_px": jump.rms_after, "corrected": bool(jump.frames)})
+    return times, t, warnings, out
 
 
 def expected_radius(settings: TrackSettings, calibration: Calibration, width: int, height: int) -> tuple[float | None, str]:
@@ -711,7 +803,7 @@ def track_video(
     camera: Any = None,
     plane_offset: tuple[float, float] | None = None,
     rolling_shutter: float = 0.0,
-    readout_axis: str = "rows",
+    readout_axis: str = "sensor",
 ) -> TrackResult:
     """Track the ball in frames ``start``..``stop-1`` of ``path``.
 
@@ -720,8 +812,9 @@ def track_video(
     ball flies ``offset`` farther from the camera than the scale's plane (negative: nearer),
     which is ``camera distance`` away. ``rolling_shutter``: the readout time (s) of a rolling
     shutter from the first image row to the last (negative: read from the bottom up), or along
-    the columns from left to right with ``readout_axis="columns"`` (a phone filming in
-    portrait); each centre's time becomes the time its row was exposed, the frame's time being
+    the columns from left to right with ``readout_axis="columns"``; the default "sensor" is the
+    rows as stored in the file, turned with the frames when the file asks for a rotation (a
+    phone filming in portrait: its readout then runs along the columns seen); each centre's time becomes the time its row was exposed, the frame's time being
     the middle row's. ``fps`` overrides the container. ``progress``: tqdm bar on
     stderr (None: only for long videos on a terminal). Raises VideoError for unreadable videos
     and NoBallError when no frame shows a ball that follows a flight.
@@ -729,6 +822,9 @@ def track_video(
     cv2 = require_cv2()
     settings = settings or TrackSettings()
     info, total = probe_frames(path, start, stop)
+    if readout_axis not in ("sensor", "rows", "columns"):
+        raise ValueError(f"readout axis = {readout_axis!r} is not allowed: choose sensor, rows or columns")
+    rolling_shutter, readout_axis = sensor_readout(rolling_shutter, readout_axis, info.rotation)
     early_rate = fps if fps is not None else info.fps
     if early_rate is not None and math.isfinite(early_rate) and early_rate > 0:
         row_time(np.zeros((0, 2)), rolling_shutter, readout_axis, info.width, info.height, early_rate)  # fail before the work
@@ -839,11 +935,11 @@ def track_video(
     radius = np.array([c.radius for c in found])
     max_gap = settings.max_gap or max(3, int(round(0.04 * rate)))
 
-    def choose(r_expected: float | None) -> tuple[dict[int, int], np.ndarray]:
+    def choose(r_expected: float | None, at: np.ndarray | None = None) -> tuple[dict[int, int], np.ndarray]:
         scores = np.array([c.score(r_expected, score_threshold) for c in found])
         arrays = Candidates(pos=pos, u=np.array([c.u for c in found]), v=np.array([c.v for c in found]),
                             radius=radius, score=scores)
-        return TrackChooser(arrays, times, max_gap=max_gap, seed=seed, view=(info.width, info.height),
+        return TrackChooser(arrays, times if at is None else at, max_gap=max_gap, seed=seed, view=(info.width, info.height),
                             max_away=max(max_gap, int(round(MAX_AWAY_S * rate)))).choose(), scores
 
     chain, scores = choose(r_exp) if found else ({}, np.zeros(0))
@@ -853,6 +949,8 @@ def track_video(
         chain2, scores2 = choose(r_exp)
         if len(chain2) >= len(chain):
             chain, scores = chain2, scores2
+    if len(chain) >= 3:
+        chain = _across_drops(chain, lambda at: choose(r_exp, at)[0], times, rate, counts)
     if len(chain) < 3:
         raise NoBallError(
             f"no ball found in {len(index_all)} frames of {path!r} (no flight among {len(found)} candidates; method "
@@ -866,6 +964,7 @@ def track_video(
     # or one that flickers) has a biased centre: its size or streak gives it away.
     hidden = partly_hidden(radius[ks], np.array([found[k].length for k in ks]))
     seen = np.flatnonzero(~hidden)
+    times, t, warnings_clock, jumps = _mend_clock(times, t, px, seen, pos[ks], index_arr, rate, source)
     keep = np.zeros(len(ks), dtype=bool)
     keep_seen, sigma = reject_outliers(t[seen], px[seen], reject_sigma=reject_sigma, min_reject_px=min_reject_px)
     keep[seen] = keep_seen
@@ -884,8 +983,13 @@ def track_video(
             "the release, or caught): left out"
         )
     keep = flying
-    warnings.extend(warnings_time + warnings_light)
-    span = (int(pos[ks[keep]].min()), int(pos[ks[keep]].max())) if keep.any() else (0, -1)
+    warnings.extend(warnings_clock + warnings_time + warnings_light)
+    if not keep.any():
+        raise NoBallError(
+            f"no consistent ball track in {path!r}: the {len(ks)} chained centres do not follow one free flight"
+            + ("".join(f"; {w}" for w in warnings_time + warnings_clock) or
+               " (the times may be wrong: frames dropped or a variable frame rate; check --fps)"))
+    span = (int(pos[ks[keep]].min()), int(pos[ks[keep]].max()))
     inside = sorted(p for p in repeats if span[0] <= p <= span[1])
     if inside:
         warnings.append(f"frames {', '.join(str(int(index_arr[p])) for p in inside)} are copies of the frame before "
@@ -963,6 +1067,8 @@ def track_video(
         marks=calibration.marks(),
         rolling_shutter=rolling_shutter,
         readout_axis=readout_axis,
+        rotation=info.rotation,
+        clock_jumps=jumps,
     )
 
 
