@@ -185,3 +185,27 @@ def test_h264_at_a_low_bitrate(rolling, tmp_path, capsys):
     err = np.hypot(*(s["uv"] - truth["pixel"][s["frames"]]).T)
     assert int(truth["visible"][s["frames"]].sum()) >= int(truth["visible"].sum()) - 1 and float(np.max(err)) < 2.0
     assert_g(s)
+
+
+def test_interlaced_clip_is_recognised(tmp_path, capsys):
+    # Fields rendered at 60 per second and woven by ffmpeg's tinterlace into 30 interlaced
+    # frames (top field first, x264 in interlaced mode): the ball is combed and said to be; a
+    # progressive clip of the same scene is not. The woven centres are the mean of the two
+    # fields' centres, whose times are 1/60 s apart.
+    src = str(tmp_path / "fields.avi")
+    fields = scene.toss_video(src, fps=60.0)
+    woven = str(tmp_path / "woven.mp4")
+    ffmpeg("-i", src, "-vf", "tinterlace=mode=interleave_top,setfield=tff", "-c:v", "libx264", "-flags", "+ilme+ildct",
+           "-x264opts", "tff=1", "-b:v", "1500k", "-pix_fmt", "yuv420p", woven)
+    s = track(woven, scale_of(fields), tmp_path, capsys)
+    assert s["summary"]["interlaced"] and any("interlaced video" in w for w in s["summary"]["warnings"])
+    n = len(fields["t"]) // 2
+    mean = 0.5 * (fields["pixel"][0 : 2 * n : 2] + fields["pixel"][1 : 2 * n : 2])
+    err = np.hypot(*(s["uv"] - mean[s["frames"]]).T)
+    assert len(s["frames"]) >= 17 and float(np.median(err)) < 1.5
+    assert_g(s, limit=0.01)
+    capsys.readouterr()
+    src = str(tmp_path / "progressive.avi")
+    truth = scene.toss_video(src, duration=0.9)
+    plain = track(src, scale_of(truth), tmp_path, capsys)
+    assert not plain["summary"]["interlaced"] and not any("interlaced" in w for w in plain["summary"]["warnings"])

@@ -36,6 +36,7 @@ from .calibration import Calibration
 from .candidates import Candidate, CandidateFinder
 from .colour import BallColour, sample_colour
 from .detection import NoBallError, VideoError, frame_bar, frame_times, iter_frames, probe_frames, require_cv2
+from .interlace import COMBED, combing
 
 #: Memory (bytes) a track may use for decoded frames: half for the background's samples, half
 #: to keep the frames for the detection pass (beyond it they are decoded again).
@@ -332,6 +333,7 @@ class TrackResult:
     readout_axis: str = "rows"
     rotation: int = 0  # degrees clockwise the reader turned the stored frames (the file's display flag)
     clock_jumps: list[dict[str, Any]] = field(default_factory=list)  # see _mend_clock
+    interlaced: bool = False  # the ball is combed: the frames weave two fields (interlace.py)
 
     @property
     def x(self) -> np.ndarray:
@@ -375,6 +377,7 @@ class TrackResult:
             "readout_axis": self.readout_axis,
             "rotation_deg": self.rotation,
             "clock_jumps": [dict(j) for j in self.clock_jumps],
+            "interlaced": self.interlaced,
             "warnings": list(self.warnings),
         }
 
@@ -867,6 +870,7 @@ def track_video(
     found: list[Candidate] = []
     counts: list[int] = []
     change: list[float] = []  # mean change from the frame before, per frame read
+    comb: list[float] = []  # per candidate: row-to-row over column-to-column alternation (interlace.py)
     try:
         previous = None
         for index, stamp, frame in cache.frames():
@@ -881,14 +885,21 @@ def track_video(
                     running = RunningBackground(frame, spec.rate)
                 finder.set_background(running.image)
             cands, mask = finder.find(frame, index)
+            looked = frame
             if steadier is not None:
                 move = steadier.motion(frame)
                 moved = steadier.displacement(move)
                 if moved >= MIN_SHIFT:
-                    cands2, mask2 = finder.find(steadier.steady(frame, move), index)
+                    looked = steadier.steady(frame, move)
+                    cands2, mask2 = finder.find(looked, index)
                     if cv2.countNonZero(mask2) < cv2.countNonZero(mask):
                         cands, mask = cands2, mask2
                         steadier.shifts[index] = (moved, 0.0)
+            reference = getattr(finder, "background", None)
+            if reference is not None and reference.shape == looked.shape:
+                comb.extend(combing(looked, reference, c.u, c.v, 2.0 * c.radius + 0.5 * c.length) for c in cands)
+            else:
+                comb.extend(math.nan for _ in cands)
             if running is not None:
                 if mask.shape != frame.shape[:2]:
                     mask = cv2.resize(mask, (frame.shape[1], frame.shape[0]), interpolation=cv2.INTER_NEAREST)
@@ -908,6 +919,7 @@ def track_video(
         first_pos = np.cumsum([0] + counts)
         drop = {k for p in repeats for k in range(first_pos[p], first_pos[p + 1])}
         found = [c for k, c in enumerate(found) if k not in drop]
+        comb = [c for k, c in enumerate(comb) if k not in drop]
         counts = [0 if p in repeats else n for p, n in enumerate(counts)]
     index_arr = np.asarray(index_all)
     times, rate, source = frame_times(index_arr.astype(float), np.asarray(stamps_all, dtype=float), fps, info.fps)
@@ -931,6 +943,7 @@ def track_video(
     if seed is not None:
         seed = (int(np.flatnonzero(order == seed[0])[0]), seed[1])
     found = [found[k] for k in order]
+    comb = [comb[k] for k in order]
     pos = pos[order]
     radius = np.array([c.radius for c in found])
     max_gap = settings.max_gap or max(3, int(round(0.04 * rate)))
@@ -995,6 +1008,16 @@ def track_video(
         warnings.append(f"frames {', '.join(str(int(index_arr[p])) for p in inside)} are copies of the frame before "
                         "(within compression noise: a phone or an editor filling frames the camera did not deliver): left "
                         "out, the ball in them is not where it was at their times")
+    torn = np.array([comb[k] for k, h in zip(ks, hidden) if not h])
+    torn = torn[np.isfinite(torn)]
+    interlaced = len(torn) >= 5 and float(np.median(torn)) > COMBED
+    if interlaced:
+        warnings.append(
+            f"interlaced video: the ball is combed (its difference from the background alternates {float(np.median(torn)):.1f}x "
+            "more from row to row than from column to column): each frame weaves two fields exposed half a frame apart, so "
+            "a centre is the mean of two positions and the shape is torn; tracked as woven frames (a centre then belongs "
+            "to a quarter frame after the frame's time, which shifts all times alike, and the centres scatter more); the "
+            "fields are not tracked apart")
     if steadier is not None and steadier.shifts:
         moved = np.array(list(steadier.shifts.values()))
         warnings.append(
@@ -1069,6 +1092,7 @@ def track_video(
         readout_axis=readout_axis,
         rotation=info.rotation,
         clock_jumps=jumps,
+        interlaced=interlaced,
     )
 
 
