@@ -12,7 +12,6 @@
 
 #include <chrono>
 #include <ctime>
-#include <unordered_map>
 
 namespace py = pybind11;
 
@@ -162,14 +161,26 @@ struct Flight {
     }
 };
 
-// Numeric parameters by name, for building scenarios without a Python loop over the table.
-const std::unordered_map<std::string, const ParameterInfo*>& numeric_parameters() {
-    static const auto table = [] {
-        std::unordered_map<std::string, const ParameterInfo*> out;
-        for (const auto& p : parameter_table()) out.emplace(p.name, &p);
-        return out;
+// The numeric parameters as a Python dict of name -> row of parameter_table(). Keyword names
+// arrive as interned strings whose hash Python has already computed, so looking one up here costs
+// less than making a std::string of it and hashing that.
+PyObject* parameter_rows() {
+    static PyObject* rows = [] {
+        PyObject* d = PyDict_New();
+        if (d == nullptr) throw py::error_already_set();
+        const auto& table = parameter_table();
+        for (std::size_t i = 0; i < table.size(); ++i) {
+            py::object row = py::int_(i);
+            if (PyDict_SetItemString(d, table[i].name, row.ptr()) != 0) throw py::error_already_set();
+        }
+        return d;  // kept for the life of the module
     }();
-    return table;
+    return rows;
+}
+
+const ParameterInfo& numeric_row(const char* name) {
+    PyObject* row = PyDict_GetItemString(parameter_rows(), name);
+    return parameter_table()[static_cast<std::size_t>(PyLong_AsSsize_t(row))];
 }
 
 // A float or an int (not a bool): the values the fast path takes as they are.
@@ -189,41 +200,96 @@ bool plain_number(PyObject* o, double& value) {
     return false;
 }
 
-// The preset and then the keywords, validated; None where a value needs the full Python path
-// (vectors, numpy integers, words for numbers, unknown names: it also words the errors).
-py::object scenario_from(const py::object& preset_name, const py::dict& params) {
-    Scenario s = preset_name.is_none() ? Scenario() : preset(py::cast<std::string>(preset_name));
-    const auto& table = numeric_parameters();
-    for (auto item : params) {
-        PyObject* key = item.first.ptr();
-        PyObject* value = item.second.ptr();
-        if (!PyUnicode_Check(key)) return py::none();
+// A built-in preset, validated once: its values then need no second check per call.
+const Scenario& validated_preset(const py::object& preset_name) {
+    static const Scenario bare = [] {
+        const Scenario s;
+        validate(s);
+        return s;
+    }();
+    if (preset_name.is_none()) return bare;
+    Py_ssize_t size;
+    const char* chars = PyUnicode_AsUTF8AndSize(preset_name.ptr(), &size);
+    if (chars == nullptr) throw py::error_already_set();
+    const std::string name(chars, static_cast<std::size_t>(size));
+    static std::vector<std::pair<std::string, Scenario>> cache;  // GIL held: one thread at a time
+    for (const auto& entry : cache)
+        if (entry.first == name) return entry.second;
+    Scenario s = preset(name);  // throws for an unknown name
+    validate(s);
+    cache.emplace_back(name, s);
+    return cache.back().second;
+}
+
+// The preset and then the keywords into `s`, validated; false where a value needs the full
+// Python path (vectors, numpy integers, words for numbers, unknown names: it also words the
+// errors). Each value is checked as it is set, in keyword order, and the preset's own values
+// are valid, so only the conditions between values remain: the errors of validate() on the whole.
+bool build_scenario(const py::object& preset_name, const py::dict& params, Scenario& s) {
+    s = validated_preset(preset_name);
+    PyObject* rows = parameter_rows();
+    const auto& table = parameter_table();
+    PyObject* key;
+    PyObject* value;
+    Py_ssize_t pos = 0;
+    while (PyDict_Next(params.ptr(), &pos, &key, &value)) {
+        if (!PyUnicode_Check(key)) return false;
         if (value == Py_None) continue;
+        if (PyObject* row = PyDict_GetItemWithError(rows, key)) {
+            double v;
+            if (!plain_number(value, v)) return false;
+            const ParameterInfo& p = table[static_cast<std::size_t>(PyLong_AsSsize_t(row))];
+            check_parameter(p, v);
+            s.*(p.member) = v;
+            continue;
+        }
+        if (PyErr_Occurred()) throw py::error_already_set();
+        if (!PyUnicode_Check(value)) return false;
         Py_ssize_t size;
         const char* chars = PyUnicode_AsUTF8AndSize(key, &size);
         if (chars == nullptr) throw py::error_already_set();
         const std::string name(chars, static_cast<std::size_t>(size));
-        const auto it = table.find(name);
-        if (it != table.end()) {
-            double v;
-            if (!plain_number(value, v)) return py::none();
-            check_parameter(*it->second, v);
-            s.*(it->second->member) = v;
-        } else if ((name == "aero" || name == "contact" || name == "method") && PyUnicode_Check(value)) {
-            set_choice(s, name, py::cast<std::string>(item.second));
-        } else {
-            return py::none();
-        }
+        if (name != "aero" && name != "contact" && name != "method") return false;
+        set_choice(s, name, py::cast<std::string>(value));
     }
-    validate(s);
+    validate_relations(s);
+    return true;
+}
+
+py::object scenario_from(const py::object& preset_name, const py::dict& params) {
+    Scenario s;
+    if (!build_scenario(preset_name, params, s)) return py::none();
     return py::cast(s);
+}
+
+// A flown Flight for Python: the Flight when the ball landed, else the words for how the flight
+// ended (FlightResult raises NoLandingError with them; the Flight is not needed).
+py::object flown(std::unique_ptr<Flight> flight) {
+    if (flight->result.status != Status::landed)
+        return py::str(describe_end(flight->scenario, flight->result));
+    return py::cast(std::move(flight));
 }
 
 py::object fly(const Scenario& s) {
     auto flight = std::make_unique<Flight>();
     flight->scenario = s;
     flight->result = interruptible([&](CancelToken& cancel) { return simulate(s, 0.0, {}, &cancel, false); });
-    return py::cast(std::move(flight));
+    return flown(std::move(flight));
+}
+
+// Fly the Flight's own scenario, which has passed validate().
+py::object fly_validated(std::unique_ptr<Flight> flight) {
+    const Scenario& s = flight->scenario;
+    flight->result = interruptible([&](CancelToken& cancel) { return simulate_validated(s, &cancel, false); });
+    return flown(std::move(flight));
+}
+
+// simulate()'s common case in one call: the scenario built and validated in the Flight itself,
+// then flown; None where a value needs the Python path.
+py::object fly_from(const py::object& preset_name, const py::dict& params) {
+    auto flight = std::make_unique<Flight>();
+    if (!build_scenario(preset_name, params, flight->scenario)) return py::none();
+    return fly_validated(std::move(flight));
 }
 
 // Steps of a Python-held stepper, with the GIL released and Ctrl-C checked every step.
@@ -251,13 +317,17 @@ void register_flight(py::module_& m) {
           "The preset with the keyword parameters set and validated, or None when a value needs "
           "the Python path (vectors, numpy integers, unknown names).");
     m.def("fly", &fly, py::arg("scenario"),
-          "Integrate one flight (samples at every step); a Flight whose values are made on access.");
+          "Integrate one flight (samples at every step): a Flight whose values are made on access "
+          "when the ball landed, else the words for how the flight ended.");
+    m.def("fly_from", &fly_from, py::arg("preset"), py::arg("params"),
+          "scenario_from() and fly() in one call; None when a value needs the Python path.");
     m.def(
         "fly_launch",
         [](const Scenario& base, py::object speed, py::object angle, py::object spin,
            py::object azimuth, py::object height) {
-            Scenario s = base;
-            const auto& table = numeric_parameters();
+            auto flight = std::make_unique<Flight>();
+            Scenario& s = flight->scenario;
+            s = base;
             auto set = [&](const char* name, const py::object& value) {
                 if (value.is_none()) return;
                 double v;
@@ -268,7 +338,7 @@ void register_flight(py::module_& m) {
                                               " is not a number");
                     v = py::cast<double>(value);
                 }
-                const ParameterInfo& p = *table.at(name);
+                const ParameterInfo& p = numeric_row(name);
                 check_parameter(p, v);
                 s.*p.member = v;
             };
@@ -278,7 +348,7 @@ void register_flight(py::module_& m) {
             set("azimuth", azimuth);
             set("height", height);
             validate(s);
-            return fly(s);
+            return fly_validated(std::move(flight));
         },
         py::arg("scenario"), py::arg("speed") = py::none(), py::arg("angle") = py::none(),
         py::arg("spin") = py::none(), py::arg("azimuth") = py::none(), py::arg("height") = py::none(),

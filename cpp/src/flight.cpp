@@ -663,9 +663,29 @@ std::string describe_end(const Scenario& s, const FlightResult& r) {
     return describe_end(s, st);
 }
 
+namespace {
+
+FlightResult run_to_end(FlightStepper& stepper, double output_step, bool has_planes,
+                        CancelToken* cancel, bool details);
+
+}  // namespace
+
 FlightResult simulate(const Scenario& s, double output_step, const std::vector<Plane>& planes,
                       CancelToken* cancel, bool details) {
     FlightStepper stepper(s, 0.0, planes);
+    return run_to_end(stepper, output_step, !planes.empty(), cancel, details);
+}
+
+FlightResult simulate_validated(const Scenario& s, CancelToken* cancel, bool details) {
+    FlightStepper stepper(FlightStepper::Prevalidated{}, s);
+    return run_to_end(stepper, 0.0, false, cancel, details);
+}
+
+namespace {
+
+FlightResult run_to_end(FlightStepper& stepper, double output_step, bool has_planes,
+                        CancelToken* cancel, bool details) {
+    const Scenario& s = stepper.scenario();
     stepper.set_cancel(cancel);
     FlightResult r;
     constexpr std::size_t max_samples = 10000000;
@@ -736,7 +756,7 @@ FlightResult simulate(const Scenario& s, double output_step, const std::vector<P
             after_step(f);
             if (cancel != nullptr && !stepper.finished()) cancel->check();
         },
-        output_step > 0.0 || !planes.empty());
+        output_step > 0.0 || has_planes);
     if (!in_lane) {
         while (!stepper.finished()) {
             const std::int64_t before = stepper.state().steps;
@@ -760,5 +780,7 @@ FlightResult simulate(const Scenario& s, double output_step, const std::vector<P
     r.crossings = stepper.crossings();
     return r;
 }
+
+}  // namespace
 
 }  // namespace spinflight

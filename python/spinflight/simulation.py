@@ -12,7 +12,15 @@ import numpy as np
 
 from . import _core
 from .memory import check_memory
-from .parameters import NO_SPIN, flatten, make_scenario, needs_python_path, scenario_parameters
+from .parameters import (
+    _BUILTIN_PRESETS,
+    NO_SPIN,
+    WATCHED,
+    flatten,
+    ignored_parameters,
+    make_scenario,
+    scenario_parameters,
+)
 
 
 class NoLandingError(ValueError):
@@ -187,9 +195,12 @@ class FlightResult:
     __slots__ = ("_raw", "_scenario", "preset", "__dict__")
 
     def __init__(self, raw: Any, scenario: _core.Scenario | None, preset: str | None) -> None:
-        # raw: the core's result (a dict, or a _core.Flight that makes each value on access);
-        # scenario None: the Flight's own, fetched when asked for.
-        if raw["status"] != "landed":
+        # raw: the core's result (a dict, or a _core.Flight of a landed ball that makes each value
+        # on access, or the words for how a flight that did not land ended); scenario None: the
+        # Flight's own, fetched when asked for.
+        if raw.__class__ is str:
+            raise NoLandingError(raw)
+        if raw.__class__ is dict and raw["status"] != "landed":
             raise NoLandingError(raw["message"])
         self._raw = raw
         self._scenario = scenario
@@ -368,6 +379,11 @@ class FlightResult:
         return _html_table("FlightResult" + (f" (preset {self.preset})" if self.preset else ""), rows)
 
 
+# The thin path's calls, looked up once.
+_fly_from = _core.fly_from
+_fly_launch = _core.fly_launch
+_new_object = object.__new__
+
 #: Units of the sample columns.
 SAMPLE_UNITS = {"t": "s", "x": "m", "y": "m", "z": "m", "vx": "m/s", "vy": "m/s", "vz": "m/s", "cd": "1", "cl": "1"}
 
@@ -412,16 +428,24 @@ def simulate(
     Raises ``ValueError`` for bad input and :class:`NoLandingError` when the ball does not land
     within ``max_time``.
     """
-    if output_step is None and planes is None and (preset is None or preset.__class__ is str) \
-            and not needs_python_path(preset, params):
-        # The common case, kept thin: the scenario is built and validated in one core call
+    every_step = output_step is None and planes is None
+    if every_step and (preset is None or preset.__class__ is str and preset in _BUILTIN_PRESETS) \
+            and (WATCHED.isdisjoint(params) or _all_used(preset, params)):
+        # The common case, kept thin: the scenario is built, validated and flown in one core call
         # (None where a value needs the Python path, which also words the errors), and the
-        # result's arrays are made only when read.
-        scenario = _core.scenario_from(preset, params)
-        if scenario is None:
-            scenario = make_scenario(preset, **params)
-        return FlightResult(_core.fly(scenario), scenario, preset)
+        # result's values are made only when read.
+        raw = _fly_from(preset, params)
+        if raw is not None:
+            if raw.__class__ is str:
+                raise NoLandingError(raw)
+            # FlightResult(raw, None, preset) without the Python __init__ call: a landed Flight
+            # needs none of its checks.
+            result = _new_object(FlightResult)
+            result._raw, result._scenario, result.preset = raw, None, preset
+            return result
     scenario = make_scenario(preset, **params)
+    if every_step:
+        return FlightResult(_core.fly(scenario), scenario, preset)
     if output_step is not None:
         if isinstance(output_step, (bool, np.bool_)) or not isinstance(output_step, (int, float, np.number)):
             raise ValueError(f"output_step = {output_step!r} is not a number of seconds")
@@ -433,6 +457,33 @@ def simulate(
         scenario, 0.0 if output_step is None else float(output_step), _planes(planes)
     )
     return FlightResult(raw, scenario, preset)
+
+
+#: (preset, aero, method, names) -> whether every one of those model or method parameters has an
+#: effect with that preset, aero and method (so make_scenario would not warn about them).
+_USED_CACHE: dict[tuple[Any, ...], bool] = {}
+
+
+def _all_used(preset: str | None, params: dict[str, Any]) -> bool:
+    """True when each of the WATCHED parameters given (e.g. ``step`` with method rk4) has an
+    effect, so that the thin path, which gives no IgnoredParameterWarning, may take the call."""
+    names = frozenset(name for name in WATCHED.intersection(params) if params[name] is not None)
+    aero, method = params.get("aero"), params.get("method")
+    if aero.__class__ is not str and aero is not None or method.__class__ is not str and method is not None:
+        return False
+    key = (preset, aero, method, names)
+    used = _USED_CACHE.get(key)
+    if used is None:
+        # The choices (and so the answer) depend only on the preset, aero and method: the thin
+        # path leaves cd_model and cl_model to the Python path.
+        try:
+            scenario = _core.scenario_from(preset, params)
+        except ValueError:
+            return False  # the Python path raises it, after any warning
+        if scenario is None:
+            return False
+        used = _USED_CACHE[key] = not ignored_parameters(scenario, names)
+    return used
 
 
 class Simulator:
@@ -466,8 +517,12 @@ class Simulator:
         azimuth: float | None = None,
         height: float | None = None,
     ) -> FlightResult:
-        raw = _core.fly_launch(self._scenario, speed, angle, spin, azimuth, height)
-        return FlightResult(raw, None, self.preset)
+        raw = _fly_launch(self._scenario, speed, angle, spin, azimuth, height)
+        if raw.__class__ is str:
+            raise NoLandingError(raw)
+        result = _new_object(FlightResult)  # as in simulate()
+        result._raw, result._scenario, result.preset = raw, None, self.preset
+        return result
 
     def __repr__(self) -> str:
         return f"Simulator(preset={self.preset!r})"

@@ -246,6 +246,11 @@ FlightResult simulate(const Scenario& s, double output_step = 0.0,
                       const std::vector<Plane>& planes = {}, CancelToken* cancel = nullptr,
                       bool details = true);
 
+// simulate() with samples at every step and no planes, of a scenario that has passed validate()
+// (the Python edge checks each value as it builds the scenario): the same result without the
+// second walk over the parameter table. The work bounds are still checked.
+FlightResult simulate_validated(const Scenario& s, CancelToken* cancel = nullptr, bool details = true);
+
 // State at each of `count` non-decreasing times (s), written to out[6 k .. 6 k + 5]: evaluated on
 // the method's own interpolant inside the step that holds the time (exact RK4 partial steps, or
 // the Dormand–Prince dense output). NaN before the stepper's start and after ground contact.

@@ -1,0 +1,149 @@
+"""simulate()'s thin path (scenario built, validated and flown in one core call, values made when
+read) against the eager path it replaces (make_scenario, then the core's dict result with every
+sample's coefficients and the message made at once; ``planes=[]`` still takes that path).
+
+Every value a user can read must be the same bits: samples, coefficients, events, validity,
+counts, parameters, the message of a flight that did not land, the warnings for parameters that
+have no effect and the errors. The thin path now also takes the parameters whose effect depends
+on the method or model (``step`` with RK4, ``rtol``/``atol`` with the adaptive methods, a model's
+coefficients), so these are compared too; each case checks that the thin path was really taken.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+import spinflight
+from spinflight import IgnoredParameterWarning, NoLandingError, Simulator, _core
+
+from landing_shots import planar
+
+
+def eager(**params):
+    return spinflight.simulate(planes=[], **params)
+
+
+def values(r: spinflight.FlightResult) -> dict[str, object]:
+    """Everything a result shows; floats by repr, so equal means the same bits (and signs of zero)."""
+    return {
+        "t": r.t.tobytes(), "position": r.position.tobytes(), "velocity": r.velocity.tobytes(),
+        "cd": r.drag_coefficient.tobytes(), "cl": r.lift_coefficient.tobytes(),
+        "shapes": (r.t.shape, r.position.shape, r.drag_coefficient.shape),
+        "steps": r.steps, "rhs": r.rhs_evaluations, "message": r._raw["message"],
+        "status": r._raw["status"], "landing": repr(r.landing), "apex": repr(r.apex), "net": repr(r.net),
+        "validity": repr(r.validity), "crossings": repr(r.crossings), "method": r.method,
+        "step": repr(r.step), "parameters": repr(r.parameters), "dict": repr(r.to_dict()),
+        "repr": repr(r), "preset": r.preset,
+    }
+
+
+def launches(n: int) -> list[dict[str, float]]:
+    columns = planar(n)
+    return [{k: float(v[i]) for k, v in columns.items()} for i in range(n)]
+
+
+#: Parameter sets whose every value has an effect; the first ones were the Python path before.
+CASES = [
+    {},
+    {"method": "rk4", "step": 1e-3},
+    {"method": "rk4", "step": 2.5e-3, "contact": "center"},
+    {"rtol": 1e-9, "atol": 1e-10},
+    {"method": "dopri5", "rtol": 1e-8, "atol": 1e-8},
+    {"stepanek_k": 20.0, "cd_scale": 1.1, "cl_scale": 0.9},
+    {"aero": "constant", "cd": 0.55, "cl": 0.12},
+    {"aero": "constant", "cd": 0.6, "cl": 0.0, "method": "rk4", "step": 1e-3},
+]
+
+
+@pytest.mark.parametrize("extra", CASES, ids=lambda e: ",".join(e) or "default")
+def test_thin_path_gives_the_eager_paths_values(extra) -> None:
+    n = 4 if extra.get("method") == "rk4" else 12
+    for shot in launches(n):
+        thin = spinflight.simulate(**shot, **extra)
+        assert type(thin._raw) is _core.Flight, "the thin path was not taken"
+        full = eager(**shot, **extra)
+        assert type(full._raw) is dict
+        a, b = values(thin), values(full)
+        for key in a:
+            assert a[key] == b[key], (shot, extra, key)
+
+
+@pytest.mark.parametrize("preset", [None, "paper", "gander-hrebicek"])
+def test_thin_path_of_every_preset(preset) -> None:
+    for extra in ({}, {"speed": 21.0, "angle": 7.0, "spin": -900.0, "method": "rk4", "step": 2e-3}):
+        thin = spinflight.simulate(preset, **extra)
+        assert type(thin._raw) is _core.Flight
+        a, b = values(thin), values(eager(preset=preset, **extra))
+        assert a == b
+
+
+def test_lazy_coefficients_are_the_model_at_each_sample() -> None:
+    # Independent of both paths: the Stepanek C_D, C_L at each sample's air speed and the surface
+    # speed of the spin (no wind, constant spin), evaluated here per sample.
+    r = spinflight.simulate(speed=24.0, angle=9.0, spin=2400.0, method="rk4", step=1e-3)
+    assert type(r._raw) is _core.Flight
+    p = r.parameters
+    w = p["spin"] * 2.0 * math.pi / 60.0 * 0.5 * p["diameter"]
+    for i in range(0, len(r.t), 37):
+        u = float(np.sqrt(np.sum(r.velocity[i] ** 2)))
+        cd, cl = _core.stepanek(u, w, p["stepanek_k"])
+        v = u / w
+        cd_closed = 0.508 + 1.0 / (p["stepanek_k"] + 4.196 * v**2.5) ** 0.4
+        cl_closed = 1.0 / (2.022 + 0.981 * v)
+        assert r.drag_coefficient[i] == pytest.approx(cd_closed, rel=1e-13)
+        assert r.lift_coefficient[i] == pytest.approx(cl_closed, rel=1e-13)
+        assert (r.drag_coefficient[i], r.lift_coefficient[i]) == (cd, cl)
+
+
+def test_parameters_without_effect_still_warn_every_time() -> None:
+    for _ in range(3):  # the thin path remembers which combinations are quiet: not these
+        with pytest.warns(IgnoredParameterWarning, match="step has no effect"):
+            spinflight.simulate(speed=22.0, step=1e-3)
+        with pytest.warns(IgnoredParameterWarning, match="rtol has no effect"):
+            spinflight.simulate(speed=22.0, method="rk4", step=1e-3, rtol=1e-9)
+        with pytest.warns(IgnoredParameterWarning, match="cd has no effect"):
+            spinflight.simulate(speed=22.0, cd=0.5)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        spinflight.simulate(speed=22.0, method="rk4", step=1e-3)
+        spinflight.simulate(speed=22.0, rtol=1e-9, atol=1e-9)
+        spinflight.simulate(speed=22.0, step=None)  # None means unset: nothing to warn about
+
+
+def test_warning_then_error_in_the_same_order() -> None:
+    # make_scenario warns about every value first, then checks the relations between them.
+    with pytest.warns(IgnoredParameterWarning, match="rtol"), pytest.raises(ValueError, match="height"):
+        spinflight.simulate(method="rk4", step=1e-3, rtol=1e-9, height=0.01)
+    for bad, words in (({"step": -1.0}, "step"), ({"step": 1e-3, "height": 0.01}, "height"),
+                       ({"rtol": math.nan}, "rtol")):
+        with pytest.raises(ValueError, match=words) as thin:
+            spinflight.simulate(method="rk4" if "step" in bad else "adaptive", **bad)
+        with pytest.raises(ValueError, match=words) as full:
+            eager(method="rk4" if "step" in bad else "adaptive", **bad)
+        assert str(thin.value) == str(full.value)
+
+
+@pytest.mark.parametrize("extra", [{"max_time": 0.4}, {"max_time": 0.3, "method": "rk4", "step": 1e-3}])
+def test_no_landing_message_is_the_eager_paths(extra) -> None:
+    with pytest.raises(NoLandingError) as thin:
+        spinflight.simulate(speed=20.0, angle=60.0, **extra)
+    with pytest.raises(NoLandingError) as full:
+        eager(speed=20.0, angle=60.0, **extra)
+    assert str(thin.value) == str(full.value) and "max_time" in str(thin.value)
+    sim = Simulator(**extra)
+    with pytest.raises(NoLandingError) as prepared:
+        sim(speed=20.0, angle=60.0)
+    assert str(prepared.value) == str(thin.value)
+
+
+def test_simulator_results_are_the_eager_paths() -> None:
+    sim = Simulator("paper", method="rk4", step=1e-3, spin=1500.0)
+    for shot in launches(3):
+        shot.pop("spin")
+        a = sim(**shot)
+        assert type(a._raw) is _core.Flight
+        assert values(a) == values(eager(method="rk4", step=1e-3, spin=1500.0, **shot))
