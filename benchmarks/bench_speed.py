@@ -596,11 +596,19 @@ def peer_table(quick: bool, mem: dict[str, float]) -> int:
             single["core"].append(_core.time_simulate(scenario, calls))
         err["simulate"].append(abs(spinflight.simulate(speed=v, angle=a, spin=w).landing.x - xr))
         err["numba"].append(abs(peer.fly_dop853(v, a, w, *consts, rtol, atol, max_time)[1] - xr))
-    for shot in shots[:5]:
+    # RK4 single calls: the same 20 shots, the two taking turns (a call is ~0.2 ms).
+    rk4_calls = 3 if quick else 5
+    for shot in shots:
         v, a, w = shot["speed"], shot["angle"], shot["spin"]
-        single["simulate_rk4"].append(
-            cpu_per_call(lambda: spinflight.simulate(speed=v, angle=a, spin=w, method="rk4", step=RK4_STEP), 5))
-        single["numba_rk4"].append(cpu_per_call(lambda: peer.fly_rk4(v, a, w, *consts, RK4_STEP, max_time), 5))
+        rk4_fns = {
+            "simulate_rk4": lambda: spinflight.simulate(speed=v, angle=a, spin=w, method="rk4", step=RK4_STEP),
+            "numba_rk4": lambda: peer.fly_rk4(v, a, w, *consts, RK4_STEP, max_time),
+        }
+        for f in rk4_fns.values():
+            f()
+        for _ in range(repeats):
+            for name, f in rk4_fns.items():
+                single[name].append(cpu_per_call(f, rk4_calls))
     one = {k: statistics.median(vs) for k, vs in single.items()}
 
     # Batches on two threads.
