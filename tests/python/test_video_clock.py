@@ -120,3 +120,5 @@ def test_no_drop_in_an_even_clip(tmp_path, capsys):
     assert main(["track", path, "--fps", "30", "--scale", scale, "-o", str(tmp_path / "t.csv"), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["clock_jumps"] == [] and not any("dropped" in w for w in summary["warnings"])
+    # Nor is this progressive clip taken for interlaced (its ball is not combed).
+    assert not summary["interlaced"] and summary["fields"] is None and not any("interlaced" in w for w in summary["warnings"])

@@ -1,6 +1,6 @@
 """``spinflight track`` on clips made the way phones make them: H.264 at a low bitrate with
 B-frames, a variable frame rate, Matroska's whole-millisecond timestamps, a portrait phone's
-rotation flag, and frames the camera dropped without a copy.
+rotation flag, interlaced frames (two fields), and frames the camera dropped without a copy.
 
 The clips are :func:`spinflight.video.scene.toss_video` (a white 40 mm ball tossed in front of a
 metre stick, 640 x 480), rendered at known times and re-encoded by a real encoder: the static
@@ -187,25 +187,28 @@ def test_h264_at_a_low_bitrate(rolling, tmp_path, capsys):
     assert_g(s)
 
 
-def test_interlaced_clip_is_recognised(tmp_path, capsys):
+def test_interlaced_clip_is_tracked_field_by_field(tmp_path, capsys):
     # Fields rendered at 60 per second and woven by ffmpeg's tinterlace into 30 interlaced
-    # frames (top field first, x264 in interlaced mode): the ball is combed and said to be; a
-    # progressive clip of the same scene is not. The woven centres are the mean of the two
-    # fields' centres, whose times are 1/60 s apart.
+    # frames, bottom field first (as DV), x264 in interlaced mode: the ball is combed; the
+    # frames are tracked again as fields, each at its own time (1/60 s apart), in the order
+    # that follows the flight. The truth is each field's render.
     src = str(tmp_path / "fields.avi")
     fields = scene.toss_video(src, fps=60.0)
     woven = str(tmp_path / "woven.mp4")
-    ffmpeg("-i", src, "-vf", "tinterlace=mode=interleave_top,setfield=tff", "-c:v", "libx264", "-flags", "+ilme+ildct",
-           "-x264opts", "tff=1", "-b:v", "1500k", "-pix_fmt", "yuv420p", woven)
+    ffmpeg("-i", src, "-vf", "tinterlace=mode=interleave_bottom,setfield=bff", "-c:v", "libx264", "-flags", "+ilme+ildct",
+           "-x264opts", "bff=1", "-b:v", "1500k", "-pix_fmt", "yuv420p", woven)
     s = track(woven, scale_of(fields), tmp_path, capsys)
-    assert s["summary"]["interlaced"] and any("interlaced video" in w for w in s["summary"]["warnings"])
-    n = len(fields["t"]) // 2
-    mean = 0.5 * (fields["pixel"][0 : 2 * n : 2] + fields["pixel"][1 : 2 * n : 2])
-    err = np.hypot(*(s["uv"] - mean[s["frames"]]).T)
-    assert len(s["frames"]) >= 17 and float(np.median(err)) < 1.5
-    assert_g(s, limit=0.01)
-    capsys.readouterr()
-    src = str(tmp_path / "progressive.avi")
-    truth = scene.toss_video(src, duration=0.9)
-    plain = track(src, scale_of(truth), tmp_path, capsys)
-    assert not plain["summary"]["interlaced"] and not any("interlaced" in w for w in plain["summary"]["warnings"])
+    summary = s["summary"]
+    assert summary["interlaced"] and summary["fields"] == "bottom" and summary["fps"] == 60.0
+    assert any("interlaced video" in w and "bottom field first follows the flight" in w for w in summary["warnings"])
+    assert np.max(np.abs(s["t"] - fields["t_centre"][s["frames"]])) < 1e-9
+    err = np.hypot(*(s["uv"] - fields["pixel"][s["frames"]]).T)
+    visible = int(fields["visible"][: 2 * (len(fields["t"]) // 2)].sum())
+    print(f"fields: {int(fields['visible'][s['frames']].sum())}/{visible} found, {float(np.sqrt(np.mean(err ** 2))):.2f} px RMS")
+    assert int(fields["visible"][s["frames"]].sum()) >= visible - 2
+    assert float(np.sqrt(np.mean(err ** 2))) < 1.0 and float(np.max(err)) < 2.5
+    # Within 0.5 %, not 3 sigma: this scene at 60 fps sits 0.35 % low when filmed progressive
+    # too (9.775 +- 0.005: the centres near the release are pulled by the hand by up to 1 px).
+    print(f"g {s['g']:.4f} +- {s['g_err']:.4f}")
+    assert abs(s["g"] - 9.81) < 0.005 * 9.81
+    # (A progressive clip of the scene is not taken for interlaced: test_video_clock.py.)

@@ -179,6 +179,10 @@ def register(sub: Any) -> None:
                    "the frames when the file carries a rotation flag (a phone filming in portrait); ',rows' or "
                    "',columns' name the rows or columns as the frames are shown instead; each centre's time "
                    "becomes its row's (phones: 0.01-0.03 s; default 0, a global shutter)")
+    p.add_argument("--fields", choices=("auto", "off", "top", "bottom"), default="auto",
+                   help="interlaced video: auto (default: where the ball is combed, the frames are tracked again as "
+                   "their two fields, each at its own time, in the order that follows the flight), off (woven "
+                   "frames only), or top/bottom (fields, that one first); frame numbers then count fields")
     p.add_argument("--frames", metavar="FILE.csv", dest="frames_csv",
                    help="write one row per frame: status (ball/empty/outlier/hidden/repeat), candidates, chosen centre, score")
     p.add_argument("--reject-sigma", type=finite_float, default=6.0,
@@ -243,6 +247,7 @@ def run(args: argparse.Namespace) -> int:
         plane_offset=tuple(args.plane_offset) if args.plane_offset else None,
         rolling_shutter=args.rolling_shutter[0] if args.rolling_shutter else 0.0,
         readout_axis=args.rolling_shutter[1] if args.rolling_shutter else "sensor",
+        fields=args.fields,
     )
     result.write_csv(out)
     if args.frames_csv:

@@ -34,3 +34,25 @@ def combing(frame: np.ndarray, background: np.ndarray, u: float, v: float, reach
     down = np.abs(d[1:-1, 1:-1] - 0.5 * (d[:-2, 1:-1] + d[2:, 1:-1])).mean()
     across = np.abs(d[1:-1, 1:-1] - 0.5 * (d[1:-1, :-2] + d[1:-1, 2:])).mean()
     return float(down / across) if across > 0 else float("nan")
+
+
+def field_image(cv2, frame: np.ndarray, parity: int) -> np.ndarray:
+    """Field ``parity`` (0: the even rows, the top field; 1: the odd rows) of a woven frame as a
+    full-size image: each field row r put back at its own frame row 2 r + parity, the rows
+    between filled linearly. Pixel coordinates are the frame's, so the half-line offset between
+    the two fields is kept where it belongs (a ball's centre in either field image is where it
+    was in the frame) and the calibration applies as it is."""
+    h, w = frame.shape[:2]
+    rows = frame[parity::2]
+    # dst(x, y) = rows(x, (y - parity) / 2)
+    m = np.array([[1.0, 0.0, 0.0], [0.0, 0.5, -0.5 * parity]])
+    return cv2.warpAffine(rows, m, (w, h), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP, borderMode=cv2.BORDER_REPLICATE)
+
+
+def fields_of(cv2, items, first: int = 0):
+    """Each (index, stamp, frame) as two (2 index + j, stamp, field image) in time order: the
+    field of parity ``first`` (0: top field first) then the other. The stamps stay the frame's;
+    the fields' times are set from the field index."""
+    for index, stamp, frame in items:
+        for j, parity in enumerate((first, 1 - first)):
+            yield 2 * index + j, stamp, field_image(cv2, frame, parity)

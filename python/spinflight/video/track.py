@@ -36,7 +36,7 @@ from .calibration import Calibration
 from .candidates import Candidate, CandidateFinder
 from .colour import BallColour, sample_colour
 from .detection import NoBallError, VideoError, frame_bar, frame_times, iter_frames, probe_frames, require_cv2
-from .interlace import COMBED, combing
+from .interlace import COMBED, combing, fields_of
 
 #: Memory (bytes) a track may use for decoded frames: half for the background's samples, half
 #: to keep the frames for the detection pass (beyond it they are decoded again).
@@ -247,7 +247,7 @@ def _spread_frames(cache: "FrameCache", path: str, start: int, stop: int | None,
         return [kept[i][2] for i in pick]
     stride = max(1, total // count) if total > 0 else 1
     out = []
-    for index, _, frame in iter_frames(path, start, stop):
+    for index, _, frame in cache.read():
         if (index - start) % stride == 0:
             out.append(frame)
             if len(out) >= count:
@@ -258,15 +258,21 @@ def _spread_frames(cache: "FrameCache", path: str, start: int, stop: int | None,
 class FrameCache:
     """Frames of one range, decoded once and kept while they fit in ``budget`` bytes."""
 
-    def __init__(self, path: str, start: int, stop: int | None, budget: int) -> None:
+    def __init__(self, path: str, start: int, stop: int | None, budget: int, first_field: int | None = None) -> None:
         self.path, self.start, self.stop, self.budget = path, start, stop, budget
+        self.first_field = first_field  # None: frames; 0 or 1: two field images per frame, that parity first
         self.kept: list[tuple[int, float, np.ndarray]] | None = []
         self.complete = False
         self._bytes = 0
 
+    def read(self) -> Iterator[tuple[int, float, np.ndarray]]:
+        """Decode the range: frames, or their fields (indices 2 frame + 0/1 in time order)."""
+        items = iter_frames(self.path, self.start, self.stop)
+        return items if self.first_field is None else fields_of(require_cv2(), items, self.first_field)
+
     def first_pass(self, limit: int | None = None) -> Iterator[tuple[int, float, np.ndarray]]:
         read = 0
-        for item in iter_frames(self.path, self.start, self.stop):
+        for item in self.read():
             if self.kept is not None:
                 self._bytes += item[2].nbytes
                 if self._bytes <= self.budget:
@@ -287,7 +293,7 @@ class FrameCache:
                 yield kept.popleft()
         else:
             self.kept = None
-            yield from iter_frames(self.path, self.start, self.stop)
+            yield from self.read()
 
 
 @dataclass
@@ -334,6 +340,7 @@ class TrackResult:
     rotation: int = 0  # degrees clockwise the reader turned the stored frames (the file's display flag)
     clock_jumps: list[dict[str, Any]] = field(default_factory=list)  # see _mend_clock
     interlaced: bool = False  # the ball is combed: the frames weave two fields (interlace.py)
+    fields: str = ""  # "top"/"bottom": tracked as fields, that one first ("frame" then counts fields)
 
     @property
     def x(self) -> np.ndarray:
@@ -378,6 +385,7 @@ class TrackResult:
             "rotation_deg": self.rotation,
             "clock_jumps": [dict(j) for j in self.clock_jumps],
             "interlaced": self.interlaced,
+            "fields": self.fields or None,
             "warnings": list(self.warnings),
         }
 
@@ -392,6 +400,8 @@ class TrackResult:
                 fh.write(f"# plane offset: scale x {self.plane_scale:.6g}\n")
             fh.write(f"# fps: {self.fps:.10g}\n")
             fh.write(f"# time: {self.time_source}\n")
+            if self.fields:
+                fh.write(f"# fields: interlaced, tracked field by field ({self.fields} field first); frame numbers count fields\n")
             if self.rolling_shutter != 0.0:
                 fh.write(f"# rolling shutter: readout {self.rolling_shutter:.6g} s along the {self.readout_axis}, "
                          "each time that of the ball's row\n")
@@ -807,6 +817,7 @@ def track_video(
     plane_offset: tuple[float, float] | None = None,
     rolling_shutter: float = 0.0,
     readout_axis: str = "sensor",
+    fields: str = "auto",
 ) -> TrackResult:
     """Track the ball in frames ``start``..``stop-1`` of ``path``.
 
@@ -818,11 +829,16 @@ def track_video(
     the columns from left to right with ``readout_axis="columns"``; the default "sensor" is the
     rows as stored in the file, turned with the frames when the file asks for a rotation (a
     phone filming in portrait: its readout then runs along the columns seen); each centre's time becomes the time its row was exposed, the frame's time being
-    the middle row's. ``fps`` overrides the container. ``progress``: tqdm bar on
+    the middle row's. ``fields``: interlaced video, "auto" (the frames are tracked woven; where
+    the ball is combed they are tracked again as fields, each field image at its own time,
+    1/(2 fps) apart, in whichever order follows the flight better), "top" or "bottom" (fields,
+    that one first) or "off" (woven frames only). ``fps`` overrides the container. ``progress``: tqdm bar on
     stderr (None: only for long videos on a terminal). Raises VideoError for unreadable videos
     and NoBallError when no frame shows a ball that follows a flight.
     """
     cv2 = require_cv2()
+    if fields not in ("auto", "off", "top", "bottom"):
+        raise ValueError(f"fields = {fields!r} is not allowed: choose auto, off, top or bottom")
     settings = settings or TrackSettings()
     info, total = probe_frames(path, start, stop)
     if readout_axis not in ("sensor", "rows", "columns"):
@@ -841,7 +857,8 @@ def track_video(
         colour = sample_colour(cv2, frame, su, sv)
     if camera is not None and tuple(camera.size) not in ((0, 0), (info.width, info.height)):
         raise ValueError(f"--camera was calibrated for {camera.size[0]}x{camera.size[1]} px but the video is {info.width}x{info.height}")
-    cache = FrameCache(path, start, stop, settings.memory // 2)
+    first_field = {"top": 0, "bottom": 1}.get(fields)
+    cache = FrameCache(path, start, stop, settings.memory // 2, first_field)
     spec = settings.background
     background = None
     if settings.method == "background" and spec.kind != "running":
@@ -922,8 +939,17 @@ def track_video(
         comb = [c for k, c in enumerate(comb) if k not in drop]
         counts = [0 if p in repeats else n for p, n in enumerate(counts)]
     index_arr = np.asarray(index_all)
-    times, rate, source = frame_times(index_arr.astype(float), np.asarray(stamps_all, dtype=float), fps, info.fps)
-    spread = uneven_intervals(np.asarray(stamps_all, dtype=float)) if fps is not None else None
+    stamps_arr = np.asarray(stamps_all, dtype=float)
+    if first_field is None:
+        times, rate, source = frame_times(index_arr.astype(float), stamps_arr, fps, info.fps)
+    else:
+        # Two fields per frame, the second half a frame after the first.
+        frame_t, frame_rate, source = frame_times((index_arr[0::2] // 2).astype(float), stamps_arr[0::2], fps, info.fps)
+        times = np.repeat(frame_t, 2)[: len(index_arr)] + np.tile([0.0, 0.5 / frame_rate], len(frame_t))[: len(index_arr)]
+        rate = 2.0 * frame_rate
+        source += f", two fields per frame ({fields} field first)"
+        stamps_arr = stamps_arr[0::2]
+    spread = uneven_intervals(stamps_arr) if fps is not None else None
     warnings_time = [] if spread is None else [
         f"the container's timestamps are uneven (frame intervals {1e3 * spread[0]:.1f} to {1e3 * spread[1]:.1f} ms: a variable "
         f"frame rate, as phones record in low light); --fps {fps:g} replaces them with even times: leave --fps out to use them"]
@@ -1010,14 +1036,14 @@ def track_video(
                         "out, the ball in them is not where it was at their times")
     torn = np.array([comb[k] for k, h in zip(ks, hidden) if not h])
     torn = torn[np.isfinite(torn)]
-    interlaced = len(torn) >= 5 and float(np.median(torn)) > COMBED
-    if interlaced:
+    interlaced = first_field is not None or (len(torn) >= 5 and float(np.median(torn)) > COMBED)
+    if interlaced and first_field is None:
         warnings.append(
             f"interlaced video: the ball is combed (its difference from the background alternates {float(np.median(torn)):.1f}x "
             "more from row to row than from column to column): each frame weaves two fields exposed half a frame apart, so "
             "a centre is the mean of two positions and the shape is torn; tracked as woven frames (a centre then belongs "
-            "to a quarter frame after the frame's time, which shifts all times alike, and the centres scatter more); the "
-            "fields are not tracked apart")
+            "to a quarter frame after the frame's time, which shifts all times alike, and the centres scatter more)"
+            + ("" if fields == "off" else "; tracked again as fields"))
     if steadier is not None and steadier.shifts:
         moved = np.array(list(steadier.shifts.values()))
         warnings.append(
@@ -1059,7 +1085,7 @@ def track_video(
     clutter = [r["frame"] for r in table if r["status"] in ("outlier", "hidden") or (r["status"] == "empty" and r["candidates"] > 0)]
     rej_px = np.array([[r["chosen"]["u"], r["chosen"]["v"]] for r in table if r["status"] in ("outlier", "hidden")]).reshape(-1, 2)
     missing = sum(1 for r in table if r["status"] == "empty" and r["candidates"] == 0)
-    return TrackResult(
+    result = TrackResult(
         source=path,
         frame=index_arr[pos[ks]][keep],
         t=t[keep],
@@ -1093,7 +1119,28 @@ def track_video(
         rotation=info.rotation,
         clock_jumps=jumps,
         interlaced=interlaced,
+        fields="" if first_field is None else fields,
     )
+    if fields == "auto" and interlaced:
+        again = dict(path=path, calibration=calibration, fps=fps, settings=settings, start=start, stop=stop,
+                     progress=progress, reject_sigma=reject_sigma, min_reject_px=min_reject_px, camera=camera,
+                     plane_offset=plane_offset, rolling_shutter=rolling_shutter, readout_axis=readout_axis)
+        tried = []
+        for order in ("top", "bottom"):
+            try:
+                tried.append(track_video(**again, fields=order))
+            except NoBallError:
+                continue
+        # The wrong order puts every other field's ball a field's motion off the flight.
+        tried = [r for r in tried if len(r.frame) >= 1.2 * len(result.frame) and math.isfinite(r.residual_px)]
+        if tried:
+            best = min(tried, key=lambda r: r.residual_px)
+            best.warnings.insert(0, result.warnings[result.warnings.index(next(w for w in result.warnings if w.startswith("interlaced")))]
+                                 + f": {best.fields} field first follows the flight ({best.residual_px:.2g} px about the local "
+                                 f"parabola, {min(r.residual_px for r in tried if r is not best) if len(tried) > 1 else math.nan:.2g} px "
+                                 "the other way); frame numbers now count fields (frame = field // 2)")
+            return best
+    return result
 
 
 def draw_preview(result: TrackResult, path: str, out: str, frame_index: int | None = None) -> None:
