@@ -142,3 +142,31 @@ def test_dltdv_in_the_cli(tmp_path, capsys):
     assert main(argv) == 0
     out = capsys.readouterr().out
     assert "read     no time column: row k is video frame k" in out and "read     residuals of each point" in out
+
+
+def test_stated_noise_keeps_poor_points_from_being_taken_for_mistracked_ones(tmp_path):
+    from spinflight.tracking import find_outliers
+    from spinflight.tracking.fit import point_weights
+
+    f = read_flight(_dltdv(tmp_path, points=NOISY), object="pt1", frame_rate=RATE, columns="t,x (mm),y (mm),z (mm)")
+    sigma = 1.0 / np.sqrt(point_weights(f, "dltres")[0])
+    assert find_outliers(f)  # every 7th point 8 times noisier: flagged without the residuals
+    assert not find_outliers(f, sigma)
+    # a real mistracked frame (4 cm off, its residual as good as its neighbours') is still found
+    spiked = f.select(np.ones(len(f), bool))
+    z = spiked.z.copy()
+    z[50] += 0.04
+    object.__setattr__(spiked, "z", z)
+    report = find_outliers(spiked, sigma)
+    assert report.dropped == (50,) and not report.cuts
+
+
+def test_weight_in_the_cli_uses_the_stated_noise_for_outliers(tmp_path, capsys):
+    path = _dltdv(tmp_path, points=NOISY)
+    argv = ["fit", str(path), "--object", "pt1", "--frame-rate", "240", "--columns", "t,x (mm),y (mm),z (mm)",
+            "--spin-vector=300,2400,-600", "--free", "speed,angle,height,t0,azimuth"]
+    assert main(argv) == 0
+    assert "outliers trial01xyzpts.csv" in capsys.readouterr().out
+    assert main(argv + ["--weight", "dltres"]) == 0
+    out = capsys.readouterr().out
+    assert "outliers" not in out and "weights   1/dltres^2 (column 'pt1_dltres')" in out

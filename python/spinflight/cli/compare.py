@@ -6,6 +6,8 @@ import argparse
 from collections.abc import Callable, Sequence
 from typing import Any
 
+import numpy as np
+
 from ..tracking.compare import SPIN_UNITS, Comparison, compare, spin_to_rpm
 from ..tracking.initial_state import METHODS
 from ..tracking.readers import FORMATS, TrackedFlight, read_flight
@@ -115,10 +117,16 @@ def read_flights(
                         reject=getattr(args, "reject", None), gravity_check=getattr(args, "gravity_check", True))
         chosen, seg = select(f, args.segment, args.time_range)
         for c in chosen:
+            # with --weight the points' stated noise tells a poor point from a mistracked one
+            sigma = None
+            if getattr(args, "weight", None):
+                from ..tracking.fit import point_weights
+
+                sigma = 1.0 / np.sqrt(point_weights(c, args.weight)[0])
             if getattr(args, "outliers", "drop") == "drop":
-                c, found = drop_outliers(c)
+                c, found = drop_outliers(c, sigma)
             else:
-                found = find_outliers(c)
+                found = find_outliers(c, sigma)
             flights.append(c)
             reports.append((c.name, found))
         segs.append(seg)

@@ -94,6 +94,7 @@ def _step_residuals(t: np.ndarray, steps: np.ndarray, weight: np.ndarray) -> np.
     """Each step minus the line through its neighbours' steps (weights 0 leave a step out)."""
     n = steps.shape[0]
     tm = 0.5 * (t[1:] + t[:-1])
+    count = np.zeros(n)
     s0 = np.zeros(n)
     s1 = np.zeros(n)
     s2 = np.zeros(n)
@@ -107,13 +108,14 @@ def _step_residuals(t: np.ndarray, steps: np.ndarray, weight: np.ndarray) -> np.
         j = i + k
         tau = tm[j] - tm[i]
         w = weight[j]
+        count[i] += w > 0
         s0[i] += w
         s1[i] += w * tau
         s2[i] += w * tau * tau
         sy[i] += w[:, None] * steps[j]
         sty[i] += (w * tau)[:, None] * steps[j]
     det = s0 * s2 - s1 * s1
-    ok = (s0 >= 3) & (det > 1e-30 * np.maximum(s2, 1e-300) * np.maximum(s0, 1.0))
+    ok = (count >= 3) & (det > 1e-30 * np.maximum(s2, 1e-300) * np.maximum(s0, 1.0))
     det = np.where(ok, det, 1.0)
     # value of the weighted least-squares line at tau = 0
     pred = (s2[:, None] * sy - s1[:, None] * sty) / det[:, None]
@@ -122,8 +124,13 @@ def _step_residuals(t: np.ndarray, steps: np.ndarray, weight: np.ndarray) -> np.
     return res
 
 
-def find_outliers(flight: TrackedFlight) -> OutlierReport:
-    """Spikes, runs and jumps in ``flight`` (see the module docstring); nothing is changed."""
+def find_outliers(flight: TrackedFlight, sigma: np.ndarray | None = None) -> OutlierReport:
+    """Spikes, runs and jumps in ``flight`` (see the module docstring); nothing is changed.
+
+    ``sigma`` (one per point, any scale: a stereo tool's residual, 1/sqrt(cameras)) says that
+    the points' noise differs: each step is then measured against the noise its two points
+    state, sqrt(sigma_i^2 + sigma_(i+1)^2) relative to the median step's, so a point the file
+    marks as poor is not taken for a mistracked one."""
     n = len(flight)
     coords = [flight.x] + ([flight.y] if flight.y is not None else []) + [flight.z]
     if n < MIN_POINTS:
@@ -134,9 +141,17 @@ def find_outliers(flight: TrackedFlight) -> OutlierReport:
     # steps as velocities, so a step over a frame without a mark is not twice a normal one
     steps = np.diff(pos, axis=0) / dt[:, None]
     floor = MIN_NOISE / float(np.median(dt))
+    scale = np.ones(n - 1)
+    if sigma is not None:
+        sg = np.asarray(sigma, dtype=float)
+        if sg.shape != (n,) or not np.all(np.isfinite(sg) & (sg > 0)):
+            raise ValueError(f"sigma must be one finite number > 0 per point ({n}) of {flight.name}")
+        pair = np.hypot(sg[1:], sg[:-1])
+        scale = pair / float(np.median(pair))
     flagged = np.zeros(n - 1, dtype=bool)
     for _ in range(MAX_PASSES):
-        res = _step_residuals(t, steps, (~flagged).astype(float))
+        # noisier steps (by the stated noise) count less in their neighbours' lines
+        res = _step_residuals(t, steps, (~flagged) / scale**2) / scale[:, None]
         use = res[~flagged]
         mad = np.median(np.abs(use - np.median(use, axis=0)), axis=0)
         noise = np.maximum(1.4826 * mad, floor)
@@ -150,6 +165,7 @@ def find_outliers(flight: TrackedFlight) -> OutlierReport:
         if not new.any():
             break
         flagged |= new
+    res = res * scale[:, None]  # offsets in velocity again: those of a run away and back cancel
     marks = [int(i) for i in np.flatnonzero(flagged)]
     dropped: list[int] = []
     cuts: list[int] = []
@@ -192,10 +208,10 @@ def find_outliers(flight: TrackedFlight) -> OutlierReport:
     )
 
 
-def drop_outliers(flight: TrackedFlight) -> tuple[TrackedFlight, OutlierReport]:
+def drop_outliers(flight: TrackedFlight, sigma: np.ndarray | None = None) -> tuple[TrackedFlight, OutlierReport]:
     """``flight`` without the points :func:`find_outliers` names (its longest piece between
     jumps, without spikes and short runs), and the report; the flight itself when none."""
-    report = find_outliers(flight)
+    report = find_outliers(flight, sigma)
     if not report:
         return flight, report
     keep = np.zeros(len(flight), dtype=bool)

@@ -846,6 +846,8 @@ def _build(
         qv = first.values[np.isfinite(first.values)]
         if qv.size:
             plain = _split_unit(first.text)[0]
+            if "".join(plain.split()).replace("_", "").lower() != first.name:
+                plain = first.name  # a wide table's column (pt1_dltres) by its plain name
             notes.append(f"quality column {first.text!r}: median {np.median(qv):.4g}, range {qv.min():.4g}..{qv.max():.4g} "
                          f"(used only when asked: --reject '{plain}>LIMIT' or '<LIMIT', --weight {plain!r})")
     line_arr = np.asarray(lines, dtype=int)
