@@ -200,65 +200,83 @@ bool plain_number(PyObject* o, double& value) {
     return false;
 }
 
-// A built-in preset, validated once: its values then need no second check per call.
-const Scenario& validated_preset(const py::object& preset_name) {
+// A built-in preset, validated once: its values then need no second check per call. Null for
+// a name that is not one (a bundle file, or a mistake: the Python path handles and words both).
+const Scenario* validated_preset(const py::object& preset_name) {
     static const Scenario bare = [] {
         const Scenario s;
         validate(s);
         return s;
     }();
-    if (preset_name.is_none()) return bare;
+    if (preset_name.is_none()) return &bare;
     Py_ssize_t size;
     const char* chars = PyUnicode_AsUTF8AndSize(preset_name.ptr(), &size);
     if (chars == nullptr) throw py::error_already_set();
     const std::string name(chars, static_cast<std::size_t>(size));
     static std::vector<std::pair<std::string, Scenario>> cache;  // GIL held: one thread at a time
     for (const auto& entry : cache)
-        if (entry.first == name) return entry.second;
-    Scenario s = preset(name);  // throws for an unknown name
+        if (entry.first == name) return &entry.second;
+    bool known = false;
+    for (const auto& p : presets()) known = known || name == p.name;
+    if (!known) return nullptr;
+    Scenario s = preset(name);
     validate(s);
     cache.emplace_back(name, s);
-    return cache.back().second;
+    return &cache.back().second;
 }
 
-// The preset and then the keywords into `s`, validated; false where a value needs the full
-// Python path (vectors, numpy integers, words for numbers, unknown names: it also words the
-// errors). Each value is checked as it is set, in keyword order, and the preset's own values
-// are valid, so only the conditions between values remain: the errors of validate() on the whole.
-bool build_scenario(const py::object& preset_name, const py::dict& params, Scenario& s) {
-    s = validated_preset(preset_name);
+enum class Built { scenario, python_path, watched };
+
+// The preset and then the keywords into `s`, validated; python_path where a value needs the
+// full Python path (vectors, numpy integers, words for numbers, unknown names, bundle files: it
+// also words the errors), watched where a name in the set `watched` (not null) was given. Each
+// value is checked as it is set, in keyword order, and the preset's own values are valid, so
+// only the conditions between values remain: the errors of validate() on the whole.
+Built build_scenario(const py::object& preset_name, const py::dict& params, Scenario& s,
+                     PyObject* watched = nullptr) {
+    const Scenario* base = validated_preset(preset_name);
+    if (base == nullptr) return Built::python_path;
     PyObject* rows = parameter_rows();
-    const auto& table = parameter_table();
     PyObject* key;
     PyObject* value;
     Py_ssize_t pos = 0;
+    if (watched != nullptr) {
+        while (PyDict_Next(params.ptr(), &pos, &key, &value)) {
+            const int found = PySet_Contains(watched, key);
+            if (found < 0) throw py::error_already_set();
+            if (found == 1) return Built::watched;
+        }
+        pos = 0;
+    }
+    s = *base;
+    const auto& table = parameter_table();
     while (PyDict_Next(params.ptr(), &pos, &key, &value)) {
-        if (!PyUnicode_Check(key)) return false;
+        if (!PyUnicode_Check(key)) return Built::python_path;
         if (value == Py_None) continue;
         if (PyObject* row = PyDict_GetItemWithError(rows, key)) {
             double v;
-            if (!plain_number(value, v)) return false;
+            if (!plain_number(value, v)) return Built::python_path;
             const ParameterInfo& p = table[static_cast<std::size_t>(PyLong_AsSsize_t(row))];
             check_parameter(p, v);
             s.*(p.member) = v;
             continue;
         }
         if (PyErr_Occurred()) throw py::error_already_set();
-        if (!PyUnicode_Check(value)) return false;
+        if (!PyUnicode_Check(value)) return Built::python_path;
         Py_ssize_t size;
         const char* chars = PyUnicode_AsUTF8AndSize(key, &size);
         if (chars == nullptr) throw py::error_already_set();
         const std::string name(chars, static_cast<std::size_t>(size));
-        if (name != "aero" && name != "contact" && name != "method") return false;
+        if (name != "aero" && name != "contact" && name != "method") return Built::python_path;
         set_choice(s, name, py::cast<std::string>(value));
     }
     validate_relations(s);
-    return true;
+    return Built::scenario;
 }
 
 py::object scenario_from(const py::object& preset_name, const py::dict& params) {
     Scenario s;
-    if (!build_scenario(preset_name, params, s)) return py::none();
+    if (build_scenario(preset_name, params, s) != Built::scenario) return py::none();
     return py::cast(s);
 }
 
@@ -285,10 +303,15 @@ py::object fly_validated(std::unique_ptr<Flight> flight) {
 }
 
 // simulate()'s common case in one call: the scenario built and validated in the Flight itself,
-// then flown; None where a value needs the Python path.
-py::object fly_from(const py::object& preset_name, const py::dict& params) {
+// then flown; None where a value needs the Python path, NotImplemented (nothing flown) where a
+// name in `watched` was given (one whose effect depends on the model or method: Python decides).
+py::object fly_from(const py::object& preset_name, const py::dict& params, const py::object& watched) {
     auto flight = std::make_unique<Flight>();
-    if (!build_scenario(preset_name, params, flight->scenario)) return py::none();
+    switch (build_scenario(preset_name, params, flight->scenario, watched.is_none() ? nullptr : watched.ptr())) {
+        case Built::python_path: return py::none();
+        case Built::watched: return py::reinterpret_borrow<py::object>(Py_NotImplemented);
+        case Built::scenario: break;
+    }
     return fly_validated(std::move(flight));
 }
 
@@ -319,8 +342,9 @@ void register_flight(py::module_& m) {
     m.def("fly", &fly, py::arg("scenario"),
           "Integrate one flight (samples at every step): a Flight whose values are made on access "
           "when the ball landed, else the words for how the flight ended.");
-    m.def("fly_from", &fly_from, py::arg("preset"), py::arg("params"),
-          "scenario_from() and fly() in one call; None when a value needs the Python path.");
+    m.def("fly_from", &fly_from, py::arg("preset"), py::arg("params"), py::arg("watched") = py::none(),
+          "scenario_from() and fly() in one call; None when a value needs the Python path, "
+          "NotImplemented (nothing flown) when a name in the set `watched` was given.");
     m.def(
         "fly_launch",
         [](const Scenario& base, py::object speed, py::object angle, py::object spin,
@@ -356,11 +380,13 @@ void register_flight(py::module_& m) {
     m.def(
         "time_simulate",
         [](const Scenario& s, std::size_t calls) {
-            // Seconds per core simulate() call as fly() makes it (message and coefficients
-            // left to first access): the integration a Python call wraps.
+            // Seconds per core simulate() call as fly_from() makes it (the scenario validated
+            // once, message and coefficients left to first access): the integration a Python
+            // call wraps.
+            validate(s);
             const std::clock_t t0 = std::clock();  // CPU time: the machine may be shared
             for (std::size_t i = 0; i < calls; ++i) {
-                const FlightResult r = simulate(s, 0.0, {}, nullptr, false);
+                const FlightResult r = simulate_validated(s, nullptr, false);
                 if (r.status == Status::in_flight) throw std::runtime_error("time_simulate");
             }
             const std::clock_t t1 = std::clock();

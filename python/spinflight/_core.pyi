@@ -161,7 +161,9 @@ class Flight:
 def scenario_from(preset: str | None, params: dict[str, Any]) -> Scenario | None: ...
 # A Flight when the ball landed, else the words for how the flight ended.
 def fly(scenario: Scenario) -> Flight | str: ...
-def fly_from(preset: str | None, params: dict[str, Any]) -> Flight | str | None: ...
+def fly_from(
+    preset: str | None, params: dict[str, Any], watched: frozenset[str] | None = None
+) -> Flight | str | None: ...  # NotImplemented when a name in watched was given
 def fly_launch(
     scenario: Scenario,
     speed: _Float | None = None,

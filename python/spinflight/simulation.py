@@ -13,7 +13,6 @@ import numpy as np
 from . import _core
 from .memory import check_memory
 from .parameters import (
-    _BUILTIN_PRESETS,
     NO_SPIN,
     WATCHED,
     flatten,
@@ -429,12 +428,15 @@ def simulate(
     within ``max_time``.
     """
     every_step = output_step is None and planes is None
-    if every_step and (preset is None or preset.__class__ is str and preset in _BUILTIN_PRESETS) \
-            and (WATCHED.isdisjoint(params) or _all_used(preset, params)):
+    if every_step and (preset is None or preset.__class__ is str):
         # The common case, kept thin: the scenario is built, validated and flown in one core call
         # (None where a value needs the Python path, which also words the errors), and the
-        # result's values are made only when read.
-        raw = _fly_from(preset, params)
+        # result's values are made only when read. Given a parameter whose effect depends on the
+        # model or method (WATCHED), the core flies nothing until Python has found that it has
+        # one (else make_scenario warns).
+        raw = _fly_from(preset, params, WATCHED)
+        if raw is NotImplemented:
+            raw = _fly_from(preset, params) if _all_used(preset, params) else None
         if raw is not None:
             if raw.__class__ is str:
                 raise NoLandingError(raw)
