@@ -212,3 +212,30 @@ def test_interlaced_clip_is_tracked_field_by_field(tmp_path, capsys):
     print(f"g {s['g']:.4f} +- {s['g_err']:.4f}")
     assert abs(s["g"] - 9.81) < 0.005 * 9.81
     # (A progressive clip of the scene is not taken for interlaced: test_video_clock.py.)
+
+
+def test_inter_coded_frames_are_not_taken_for_copies(tmp_path, capsys):
+    # x264 keeps the still background of the frame before in new frames (skipped blocks), so a
+    # new frame's mean change can be as small as a copy's: the ball moving in it tells them
+    # apart. Before, frame 4 of this clip (the bat just after the hit, 120 fps) was dropped as a
+    # copy. Copies made by the renderer and encoded the same way are still found.
+    src = str(tmp_path / "bat.avi")
+    truth = scene.cluttered_flight_video(src, colour="white", radius=6, exposure=1 / 150, bat=True)
+    out = str(tmp_path / "bat.mp4")
+    h264(src, out, bitrate="600k")
+    s = track(out, scale_of(truth), tmp_path, capsys, fps=120.0)
+    assert "repeat" not in set(s["rows"]["status"]) and not any("copies" in w for w in s["summary"]["warnings"])
+    err = np.hypot(*(s["uv"] - truth["pixel"][s["frames"]]).T)
+    assert int(truth["visible"][s["frames"]].sum()) >= 41 and float(np.max(err)) < 2.0
+    capsys.readouterr()
+    src = str(tmp_path / "copies.avi")
+    truth = scene.toss_video(src, repeat=(20, 27))
+    out = str(tmp_path / "copies.mp4")
+    h264(src, out)
+    s = track(out, scale_of(truth), tmp_path, capsys)
+    rows = s["rows"]
+    repeats = rows["frame"][rows["status"] == "repeat"].tolist()
+    # (Before the hand rises into view nothing moves, and x264 codes such frames as near
+    # copies too: they are taken for copies, which costs no flight.)
+    assert sorted(f for f in repeats if truth["visible"][f] or truth["repeated"][f]) == [20, 27]
+    assert all(f < int(np.flatnonzero(truth["visible"])[0]) for f in repeats if f not in (20, 27))

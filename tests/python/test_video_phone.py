@@ -206,3 +206,19 @@ def test_uneven_container_timestamps_are_told_apart():
     assert lo == pytest.approx(1 / 30) and hi == pytest.approx(1 / 24)
     assert uneven_intervals(np.full(10, np.nan)) is None  # no timestamps
     assert uneven_intervals(np.r_[0.0, 0.1, 0.05, 0.2]) is None  # not increasing: not used anyway
+
+
+def test_shaken_camera_under_banded_light(tmp_path_factory, tmp_path, capsys):
+    # A hand-held phone under mains-lit lamps: the bands roll from frame to frame while the
+    # camera shakes. Lining the frames up on their bands instead of the scene left most of them
+    # unsteadied (8 of 44) and the centres 3 px off; the motion is now judged on each frame with
+    # its bands evened out.
+    path, truth = _render(tmp_path_factory, "shaken_bands", shake=2.0, readout=READOUT, mains=0.3, exposure=1 / 500)
+    s = _track(path, truth, tmp_path, capsys, "--rolling-shutter", f"{READOUT:g}")
+    said = s["said"]
+    lined = int(said.split("camera shake: ")[1].split(" of ")[0])
+    rms = float(np.sqrt(np.mean(s["err"] ** 2)))
+    print(f"shaken + bands: {s['found']}/{s['visible']} found, {rms:.2f} px RMS, lined up {lined}/44, "
+          f"g {s['g']:.4f} +- {s['g_err']:.4f}")
+    assert lined >= 40 and rms < 1.2 and float(np.max(s["err"])) < 2.5 and s["found"] >= 15
+    assert abs(s["g"] - 9.81) < max(3 * s["g_err"], 0.003 * 9.81) and abs(s["g"] - 9.81) < 0.005 * 9.81

@@ -240,6 +240,7 @@ class CandidateFinder:
         # flicker under a rolling shutter, light.py); else the background itself.
         self.lit: np.ndarray | None = background
         self.banded = 0
+        self.band: tuple[np.ndarray, int] | None = None  # the last frame's light profile and axis when banded
         self.band_axes: set[int] = set()  # 0: bands across rows, 1: across columns
         self._unsteady: list[tuple[slice, slice, np.ndarray]] | None = None
 
@@ -278,6 +279,7 @@ class CandidateFinder:
         from .light import banding, relit
 
         band = banding(frame, self.background)
+        self.band = band
         if band is not None:
             self.lit, self.gain = relit(self.background, *band), 1.0
             self.banded += 1

@@ -37,6 +37,7 @@ from .candidates import Candidate, CandidateFinder
 from .colour import BallColour, sample_colour
 from .detection import NoBallError, VideoError, frame_bar, frame_times, iter_frames, probe_frames, require_cv2
 from .interlace import COMBED, combing, fields_of
+from .light import unband
 
 #: Memory (bytes) a track may use for decoded frames: half for the background's samples, half
 #: to keep the frames for the detection pass (beyond it they are decoded again).
@@ -156,6 +157,7 @@ class Steadier:
         self.factor = max(1.0, w / 640.0)
         self.size = (int(round(w / self.factor)), int(round(h / self.factor)))
         self.reference = self._grey(background)
+        self.background = background
         self.window = cv2.createHanningWindow(self.size, cv2.CV_32F)
         self.ecc_factor = max(1.0, w / 320.0)
         self.ecc_size = (int(round(w / self.ecc_factor)), int(round(h / self.ecc_factor)))
@@ -217,12 +219,19 @@ class Steadier:
         """A sharper background from ``frames`` lined up with this one: the median of a shaken
         camera's frames is blurred by the shake, which spoils both the motions and the
         comparison. None when the frames do not move (a steady camera)."""
-        shifts = [self.shift(f) for f in frames]
+        from .background import banded_median
+        from .light import banding
+
+        # Bands of light (mains flicker under a rolling shutter) roll between frames: each
+        # frame's motion is judged with its bands evened out, or they would be lined up.
+        even = []
+        for f in frames:
+            band = banding(f, self.background) if f.shape == self.background.shape else None
+            even.append(f if band is None else unband(f, *band))
+        shifts = [self.shift(f) for f in even]
         if not shifts or max(math.hypot(*d) for d in shifts) < 2 * MIN_SHIFT:
             return None
-        from .background import banded_median
-
-        aligned = [self.steady(f, self.motion(f)) for f in frames]
+        aligned = [self.steady(f, self.motion(g)) for f, g in zip(frames, even)]
         med, mad = banded_median(aligned, spread=True)
         return med, mad
 
@@ -642,17 +651,34 @@ def free_flight(t: np.ndarray, pixel: np.ndarray, keep: np.ndarray) -> np.ndarra
 COPY_CHANGE = 0.25
 
 
-def copies(change: np.ndarray) -> np.ndarray:
+#: ... and whose largest change is below this fraction of the clip's usual largest change (its
+#: median): a new frame in which the ball moved differs by the ball's contrast somewhere.
+COPY_PEAK = 0.35
+
+
+def copies(change: np.ndarray, peak: np.ndarray | None = None) -> np.ndarray:
     """Positions of frames that copy the frame before: their mean absolute change from it
-    (``change``, NaN for the first) is below COPY_CHANGE of the clip's usual change. A new
-    frame differs everywhere by the sensor's noise at least; a copy re-encoded by a lossy codec
-    by a fraction of a level. (A static scene with nothing moving can look copied too; such
-    frames hold no flight.)"""
+    (``change``, NaN for the first) is below COPY_CHANGE of the clip's usual change, and their
+    largest change (``peak``, when given) below COPY_PEAK of the usual largest one. A new frame
+    of an uncompressed or intra-coded clip differs everywhere by the sensor's noise; a copy
+    re-encoded by a lossy codec by a fraction of a level. An inter-coded clip (H.264 at a low
+    bitrate) keeps the still background from the frame before in new frames too, so their mean
+    change can be as small as a copy's: there the ball (or anything moving) still changes
+    somewhere by its contrast, which a copy does not. (A static scene with nothing moving can
+    look copied too; such frames hold no flight.)"""
     ok = np.isfinite(change)
     if ok.sum() < 4:
         return np.zeros(0, dtype=int)
     usual = float(np.percentile(change[ok], 75))
-    return np.flatnonzero(ok & (change < COPY_CHANGE * usual)) if usual > 0 else np.zeros(0, dtype=int)
+    if not usual > 0:
+        return np.zeros(0, dtype=int)
+    low = ok & (change < COPY_CHANGE * usual)
+    if peak is not None:
+        peak = np.asarray(peak, dtype=float)
+        top = float(np.median(peak[np.isfinite(peak)])) if np.isfinite(peak).any() else math.nan
+        if math.isfinite(top) and top > 0:
+            low &= np.isfinite(peak) & (peak < COPY_PEAK * top)
+    return np.flatnonzero(low)
 
 
 #: Frame intervals spreading by more than this fraction of their median are a variable rate.
@@ -887,6 +913,9 @@ def track_video(
     found: list[Candidate] = []
     counts: list[int] = []
     change: list[float] = []  # mean change from the frame before, per frame read
+    peak: list[float] = []  # largest change from the frame before, per frame read
+    banded_frames = 0
+    previous_fine = None
     comb: list[float] = []  # per candidate: row-to-row over column-to-column alternation (interlace.py)
     try:
         previous = None
@@ -894,17 +923,23 @@ def track_video(
             # How much the frame changed since the one before (a sparse sample): a copy of it
             # (a phone or an editor filling a frame the camera did not deliver) hardly does.
             sample = frame[::4, ::4]
-            change.append(math.nan if previous is None or previous.shape != sample.shape
-                          else float(cv2.absdiff(sample, previous).mean()))
-            previous = sample
+            fine = frame[::2, ::2]  # every other pixel: even a ball 3 px across moves some of them
+            same = previous is not None and previous.shape == sample.shape
+            change.append(float(cv2.absdiff(sample, previous).mean()) if same else math.nan)
+            peak.append(float(cv2.absdiff(fine, previous_fine).max()) if same else math.nan)
+            previous, previous_fine = sample, fine
             if settings.method == "background" and spec.kind == "running":
                 if running is None:
                     running = RunningBackground(frame, spec.rate)
                 finder.set_background(running.image)
+            banded_before = finder.banded
             cands, mask = finder.find(frame, index)
             looked = frame
             if steadier is not None:
-                move = steadier.motion(frame)
+                # Bands of light roll from frame to frame: the motion is judged on the frame
+                # evened out by its own light profile, or the bands would be lined up instead.
+                band = getattr(finder, "band", None)
+                move = steadier.motion(frame if band is None else unband(frame, *band))
                 moved = steadier.displacement(move)
                 if moved >= MIN_SHIFT:
                     looked = steadier.steady(frame, move)
@@ -912,6 +947,7 @@ def track_video(
                     if cv2.countNonZero(mask2) < cv2.countNonZero(mask):
                         cands, mask = cands2, mask2
                         steadier.shifts[index] = (moved, 0.0)
+            banded_frames += finder.banded > banded_before  # (found twice when the frame is also steadied)
             reference = getattr(finder, "background", None)
             if reference is not None and reference.shape == looked.shape:
                 comb.extend(combing(looked, reference, c.u, c.v, 2.0 * c.radius + 0.5 * c.length) for c in cands)
@@ -930,7 +966,7 @@ def track_video(
         bar.close()
     if not index_all:
         raise VideoError(f"video {path!r} has no frames from frame {start} on")
-    repeats = set(int(p) for p in copies(np.asarray(change)))
+    repeats = set(int(p) for p in copies(np.asarray(change), np.asarray(peak)))
     if repeats:
         # A copy's ball is not where the ball was at the copy's time: none of its candidates.
         first_pos = np.cumsum([0] + counts)
@@ -957,7 +993,7 @@ def track_video(
     if finder.banded:
         how = {frozenset({0}): "row by row", frozenset({1}): "column by column"}.get(frozenset(finder.band_axes),
                                                                                  "row by row or column by column")
-        warnings_light = [f"banded light (mains flicker under a rolling shutter) in {finder.banded} of {len(index_all)} frames: "
+        warnings_light = [f"banded light (mains flicker under a rolling shutter) in {banded_frames} of {len(index_all)} frames: "
                           f"the background was relit {how} to match each"]
     else:
         warnings_light = []
