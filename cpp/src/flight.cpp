@@ -304,9 +304,40 @@ void FlightStepper::accept_step(double t1, const State& y1, const State& f1, dou
     finish_step(t1, y1, f0);
 }
 
+void FlightStepper::accept_quiet_step(double t1, const State& y1, const State& f1, double h,
+                                      std::int64_t rhs_evaluations, const DormandPrinceStep* dopri5,
+                                      double air_speed1, bool inside1) {
+    // accept_step and finish_step where locate_events finds nothing and update_validity takes
+    // its common short path (the caller has shown both).
+    st_.rhs_evaluations += rhs_evaluations;
+    st_.h_last = h;
+    st_.f = f1;
+    dense853_uncounted_ = stages_dropped_ = false;
+    if (dopri5 != nullptr) {
+        st_.dense = *dopri5;
+    } else if (scenario_.method == Method::adaptive) {
+        dop853_valid_ = dense853_valid_ = false;
+        stages_dropped_ = true;
+    }
+    const double t0 = st_.t;
+    st_.t_prev = t0;
+    st_.y_prev = st_.y;
+    st_.t = t1;
+    st_.y = y1;
+    ++st_.steps;
+    Validity& v = st_.validity;
+    v.speed_min = std::min(v.speed_min, air_speed1);
+    v.speed_max = std::max(v.speed_max, air_speed1);
+    if (!v.bounded) return;
+    const bool any_inside = inside1 && t1 > t0;
+    v.time_outside += (t1 - t0) - (any_inside ? 0.0 + (t1 - t0) : 0.0);
+    if (std::isnan(v.first_exit) && !any_inside) v.first_exit = t0;
+}
+
 void FlightStepper::finish_step(double t1, const State& y1, const State& f0) {
     if (!y1.allFinite()) {
         st_.status = Status::non_finite;
+        quiet_events_ = 0;
         return;
     }
     st_.t_prev = st_.t;
@@ -336,6 +367,8 @@ void FlightStepper::locate_events(double t1, const State& y1, const State& f0) {
         return state_at(t);
     };
     // Crossings of zero by the event function g (derivative dg) inside the step, first one first.
+    const unsigned quiet = quiet_events_;  // events the caller's screen has ruled out
+    quiet_events_ = 0;
     EventRoot roots[3];
     auto find = [&](Crossing rule, const EventEnds& e, const auto& g, const auto& dg) {
         if (!may_hold_event(rule, e)) return 0;
@@ -345,7 +378,7 @@ void FlightStepper::locate_events(double t1, const State& y1, const State& f0) {
     // Ground contact: g = z - contact height, g' = vz. The first contact ends the flight, even one
     // where the ball only grazes the ground between the ends of the step.
     double t_end = t1;
-    {
+    if (!(quiet & quiet_ground)) {
         const EventEnds e{t0, t1, y0[2] - ground_, y1[2] - ground_, y0[5], y1[5]};
         auto g = [&](double t) { return component_at(t, 2) - ground_; };
         auto dg = [&](double t) { return component_at(t, 5); };
@@ -358,7 +391,7 @@ void FlightStepper::locate_events(double t1, const State& y1, const State& f0) {
         }
     }
     // Apex: g = vz falling through zero, g' = az.
-    if (!st_.apex.found) {
+    if (!st_.apex.found && !(quiet & quiet_apex)) {
         const EventEnds e{t0, t1, y0[5], y1[5], f0[5], f1[5]};
         auto g = [&](double t) { return component_at(t, 5); };
         auto dg = [&](double t) { return f_at(t, at(t))[5]; };
@@ -372,7 +405,7 @@ void FlightStepper::locate_events(double t1, const State& y1, const State& f0) {
     }
     // The net plane x = net_x, crossed downrange: g = x - net_x, g' = vx.
     const double net_x = scenario_.net_x;
-    if (!st_.net.found) {
+    if (!st_.net.found && !(quiet & quiet_net)) {
         const EventEnds e{t0, t1, y0[0] - net_x, y1[0] - net_x, y0[3], y1[3]};
         auto g = [&](double t) { return component_at(t, 0) - net_x; };
         auto dg = [&](double t) { return component_at(t, 3); };

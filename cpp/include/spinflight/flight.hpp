@@ -128,6 +128,20 @@ public:
     void accept_step(double t1, const State& y1, const State& f1, double h,
                      std::int64_t rhs_evaluations, const Dop853Step* dop853,
                      const DormandPrinceStep* dopri5, const Dop853Dense* dense853 = nullptr);
+    // accept_step for a step its caller has shown to be quiet with the stepper's own tests, in
+    // the same arithmetic: y1 finite, no ground contact, apex or net crossing inside (the screens
+    // of locate_events find none; the stepper has no planes), and for a bounded model the speed
+    // without an extremum inside (u.a keeps its sign) and on one side of the fitted range at both
+    // ends. `air_speed1` is |y1 - wind|, `inside1` whether it is inside the range with the spin in
+    // it. The step's bookkeeping is then that of accept_step, without its searches.
+    void accept_quiet_step(double t1, const State& y1, const State& f1, double h,
+                           std::int64_t rhs_evaluations, const DormandPrinceStep* dopri5,
+                           double air_speed1, bool inside1);
+    // Events the next accepted step cannot hold, as the caller has found with locate_events' own
+    // screen (may_hold_event) on the step's end data: that screen is skipped for them. The hint
+    // holds for one accepted step only.
+    enum QuietEvent : unsigned { quiet_ground = 1, quiet_apex = 2, quiet_net = 4 };
+    void hint_quiet_events(unsigned events) { quiet_events_ = events; }
     // The stepper's own store for a DOP853 step's stages: a step taken outside may be written
     // here and passed to accept_step, which then copies nothing. Writing it discards the last
     // step's stages (they are rebuilt from its start if that step's interpolant is asked for).
@@ -157,6 +171,7 @@ public:
         st_ = s;
         dop853_valid_ = dense853_valid_ = false;  // rebuilt from y_prev and h_last when needed
         dense853_uncounted_ = stages_dropped_ = false;
+        quiet_events_ = 0;
     }
     const Scenario& scenario() const { return scenario_; }
     const Dynamics& dynamics() const { return dynamics_; }
@@ -218,6 +233,7 @@ private:
     // The last DOP853 step came without its stages (accept_step): redone uncounted if needed.
     mutable bool stages_dropped_ = false;
     mutable std::int64_t interpolant_evaluations_ = 0;
+    unsigned quiet_events_ = 0;  // hint_quiet_events, for the next locate_events
     CancelToken* cancel_ = nullptr;
 };
 

@@ -18,6 +18,14 @@
 #include "spinflight/integrators.hpp"
 #include "spinflight/lanes.hpp"
 
+// The right-hand side inlined into every stage: a call per stage spills the packs (GCC leaves
+// some of the fifteen calls out of line on its own).
+#if defined(__GNUC__) || defined(__clang__)
+#define SPINFLIGHT_LANE_INLINE [[gnu::always_inline]] inline
+#else
+#define SPINFLIGHT_LANE_INLINE inline
+#endif
+
 namespace spinflight::lanes {
 
 template <class P, int D>
@@ -113,11 +121,14 @@ private:
     void trial() {
         if (method_ == Method::rk4) {
             rk4_trial();
+            screen_quiet(k_[0]);
         } else if (method_ == Method::adaptive) {
             dop853_trial();
+            screen_quiet(k_[12]);
             dop853_extension();
         } else {
             dopri5_trial();
+            screen_quiet(k_[6]);
         }
     }
 
@@ -132,6 +143,9 @@ private:
         clear_bit(apex_open_, l);
         clear_bit(net_open_, l);
         clear_bit(bounded_, l);
+        clear_bit(spin_ok_, l);
+        clear_bit(to_limit_, l);
+        t0_[l] = t1_[l] = 0.0;
     }
 
     static void set_bit(int& mask, int l, bool on) {
@@ -197,6 +211,9 @@ private:
         set(speed_lo, range.bounded ? range.speed_min : 0.0);
         set(speed_hi, range.bounded ? range.speed_max : 0.0);
         set_bit(bounded_, l, fs.state().validity.bounded);
+        // The spin against the fitted range, fixed for the flights the lanes take (no decay).
+        const double rpm = fs.state().validity.spin_rpm;
+        set_bit(spin_ok_, l, !(rpm < range.spin_min || rpm > range.spin_max));
         load_state(l);
     }
 
@@ -208,6 +225,7 @@ private:
         }
         set_bit(apex_open_, l, !st.apex.found);
         set_bit(net_open_, l, !st.net.found);
+        t0_[l] = st.t;
         fresh_[l] = true;
     }
 
@@ -217,10 +235,12 @@ private:
         if (fresh_[l]) {
             if (!fs.step_due()) return false;
             if (method_ == Method::rk4) {
-                h_[l] = fs.rk4_step_end() - fs.state().t;
+                t1_[l] = fs.rk4_step_end();
+                h_[l] = t1_[l] - fs.state().t;
             } else {
                 trial_[l] = fs.start_trial();
                 evaluations_[l] = 0;
+                set_bit(to_limit_, l, trial_[l].to_limit);
             }
             fresh_[l] = false;
         }
@@ -234,13 +254,18 @@ private:
     // Hands the lane's trial to its stepper; false when rejected.
     bool conclude(int l) {
         FlightStepper& fs = *lane_[l];
+        const bool quiet = (quiet_ >> l) & 1;
         double t1;
         if (method_ == Method::rk4) {
             t1 = fs.rk4_step_end();
+            if (quiet) return conclude_quiet(l, t1, k_[0], 4, nullptr);
+            hint_events(l);
             fs.accept_step(t1, state6(y1_, l), state6(k_[0], l), h_[l], 4, nullptr, nullptr);
         } else {
             evaluations_[l] += method_ == Method::adaptive ? 12 : 6;
             if (!fs.settle_trial(trial_[l], error_[l], t1)) return false;
+            if (quiet && method_ == Method::adaptive)
+                return conclude_quiet(l, t1, k_[12], evaluations_[l], nullptr);
             if (method_ == Method::adaptive) {
                 // The interpolant where the screen asked for it (straight into the stepper's
                 // store); the stages themselves are not handed over: a step whose interpolant is
@@ -252,6 +277,7 @@ private:
                     for (int r = 0; r < 7; ++r) put6(extension_[r], l, d.coef[r]);
                     dense = &d;
                 }
+                hint_events(l);
                 fs.accept_step(t1, state6(y1_, l), state6(k_[12], l), h_[l], evaluations_[l], nullptr,
                                nullptr, dense);
             } else {
@@ -260,11 +286,118 @@ private:
                 d.f1 = state6(k_[6], l);
                 d.error = error_[l];
                 for (int j = 0; j < 5; ++j) d.dense[j] = state6(dense_[j], l);
+                if (quiet) return conclude_quiet(l, t1, k_[6], evaluations_[l], &d);
+                hint_events(l);
                 fs.accept_step(t1, d.y1, d.f1, h_[l], evaluations_[l], nullptr, &d);
             }
         }
         if (!fs.finished()) load_state(l);
         return true;
+    }
+
+    // The events the screen ruled out for the step the lane is about to hand over.
+    void hint_events(int l) {
+        if (dense_always_) return;  // simulate() with samples or planes: the stepper screens all
+        unsigned events = 0;
+        if ((quiet_ground_ >> l) & 1) events |= FlightStepper::quiet_ground;
+        if ((quiet_apex_ >> l) & 1) events |= FlightStepper::quiet_apex;
+        if ((quiet_net_ >> l) & 1) events |= FlightStepper::quiet_net;
+        lane_[l]->hint_quiet_events(events);
+    }
+
+    // A step the screen has shown quiet: its bookkeeping without the stepper's searches, and the
+    // lane carries on from its own end state.
+    bool conclude_quiet(int l, double t1, const double (&f1)[N][W], std::int64_t evaluations,
+                        const DormandPrinceStep* dopri5) {
+        lane_[l]->accept_quiet_step(t1, state6(y1_, l), state6(f1, l), h_[l], evaluations, dopri5,
+                                    speed1_[l], (inside1_ >> l) & 1);
+        for (int c = 0; c < N; ++c) {
+            y_[c][l] = y1_[c][l];
+            f_[c][l] = f1[c][l];
+        }
+        t0_[l] = t1;
+        fresh_[l] = true;
+        return true;
+    }
+
+    // Which lanes' trial steps are quiet, decided in the arithmetic of the stepper's own tests
+    // (locate_events' may_hold_event for ground, apex and net, update_validity's short path), so
+    // that the stepper would find exactly what the screen finds: accepted, finite, not the step
+    // to the time limit, no crossing and no turning point the Hermite data admit, and for a
+    // bounded model no sign change of u.a and the speed on one side of the range at both ends.
+    // A lane the screen cannot decide exactly (b = 0 below, where the sign of a zero matters) is
+    // left to the stepper. f1 = f(y1).
+    void screen_quiet(const double (&f1_lanes)[N][W]) {
+        auto B = [](double x) { return P::broadcast(x); };
+        const P zero = B(0.0);
+        P y0[N], y1[N], f0[N], f1[N];
+        load(y_, y0);
+        load(y1_, y1);
+        load(f_, f0);
+        load(f1_lanes, f1);
+        const P t0 = P::load(t0_);
+        P t1;
+        if (method_ == Method::rk4) {
+            t1 = P::load(t1_);
+        } else {
+            t1 = t0 + P::load(h_);  // settle_trial's end of a step short of the time limit
+        }
+        const P h = t1 - t0;  // EventEnds' t1 - t0
+        const int hpos = bits(h > zero);
+        // Lanes where may_hold_event(rule, {t0, t1, g0, g1, d0, d1}) may be true.
+        auto busy = [&](bool falling, const P& g0, const P& g1, const P& d0, const P& d1) {
+            const int cross = falling ? bits((g0 >= zero) & (g1 < zero)) | (bits(g0 > zero) & ~bits(g1 != zero))
+                                      : bits((g0 < zero) & (g1 >= zero));
+            const int one = bits((d0 * d1) < zero);
+            const P m0 = h * d0, m1 = h * d1, Dg = g1 - g0;
+            const P a = B(3.0) * ((m0 + m1) - B(2.0) * Dg);
+            const P b = B(2.0) * ((B(3.0) * Dg - B(2.0) * m0) - m1);
+            const P disc = b * b - (B(4.0) * a) * m0;
+            const int roots = bits(a != zero) & bits(disc > zero);
+            const P sq = sqrt(max(disc, zero));  // used only where disc > 0
+            const P q = B(-0.5) * (b + select(b < zero, zero - sq, sq));  // copysign for b != 0
+            const P r0 = q / a, r1 = select(q != zero, m0 / q, r0);
+            const auto swap = r0 > r1;
+            const int inside = bits((select(swap, r1, r0) > zero) & (select(swap, r0, r1) < B(1.0)));
+            const int unsure = ~bits(b != zero);
+            return cross | (hpos & (one | (roots & (inside | unsure))));
+        };
+        constexpr int zc = D - 1, vxc = D, vzc = 2 * D - 1;
+        const P gz = param(ground_z), nx = param(net_x);
+        const int ground = busy(true, y0[zc] - gz, y1[zc] - gz, y0[vzc], y1[vzc]);
+        const int apex = apex_open_ & busy(true, y0[vzc], y1[vzc], f0[vzc], f1[vzc]);
+        const int net = net_open_ & busy(false, y0[0] - nx, y1[0] - nx, y0[vxc], y1[vxc]);
+        // For the other steps, the events the stepper need not screen (exact only where the
+        // step's end is t0 + h, as the screen assumed).
+        const int exact = method_ == Method::rk4 ? ~0 : ~to_limit_;
+        quiet_ground_ = exact & ~ground;
+        quiet_apex_ = exact & ~apex;
+        quiet_net_ = exact & ~net;
+        int noisy = ground | apex | net;
+        for (int c = 0; c < N; ++c) noisy |= bits((y1[c] - y1[c]) != zero);  // not finite
+        // The validity: |u| at both ends as Dynamics::air_speed, u.a as update_validity's dot
+        // products (Eigen's order; in the plane the y terms are exact zeros).
+        const Param wind3[3] = {wind_x, wind_y, wind_z}, wind2[2] = {wind_x, wind_z};
+        P p0, p1, uu0, uu1;
+        for (int c = 0; c < D; ++c) {
+            const P w = param(D == 3 ? wind3[c] : wind2[c]);
+            const P u0 = y0[D + c] - w, u1 = y1[D + c] - w;
+            p0 = c == 0 ? u0 * f0[D] : p0 + u0 * f0[D + c];
+            p1 = c == 0 ? u1 * f1[D] : p1 + u1 * f1[D + c];
+            uu0 = c == 0 ? u0 * u0 : uu0 + u0 * u0;
+            uu1 = c == 0 ? u1 * u1 : uu1 + u1 * u1;
+        }
+        const P s0 = sqrt(uu0), s1 = sqrt(uu1), lo = param(speed_lo), hi = param(speed_hi);
+        s1.store(speed1_);
+        const int in0 = bits((s0 >= lo) & (s0 <= hi)), in1 = bits((s1 >= lo) & (s1 <= hi));
+        inside1_ = in1 & spin_ok_;
+        int turns = in0 ^ in1;
+        if (method_ != Method::rk4) turns |= bits(p0 < zero) ^ bits(p1 < zero);
+        noisy |= bounded_ & turns;
+        int live = 0;
+        for (int l = 0; l < W; ++l) live |= active_[l] ? (1 << l) : 0;
+        if (method_ != Method::rk4) noisy |= to_limit_ | bits(P::load(error_) > B(1.0));
+        quiet_ = dense_always_ ? 0 : live & ~noisy;
     }
 
     static void put6(const double (&v)[N][W], int l, State& s) {
@@ -289,7 +422,7 @@ private:
     P param(Param i) const { return P::load(&param_[i][0]); }
 
     // dy/dt for the packed states y (Dynamics::operator() without spin decay).
-    void rhs(const P* y, P* dy) const {
+    SPINFLIGHT_LANE_INLINE void rhs(const P* y, P* dy) const {
         const P zero = P::broadcast(0.0);
         const P k = param(k_air);
         for (int c = 0; c < D; ++c) dy[c] = y[D + c];
@@ -450,54 +583,17 @@ private:
     void dop853_extension() {
         using namespace dop853;
         auto B = [](double x) { return P::broadcast(x); };
-        const P zero = B(0.0);
-        P y0[N], y1[N], f0[N], f1[N];
-        load(y_, y0);
-        load(y1_, y1);
-        load(k_[0], f0);
-        load(k_[12], f1);
-        const P h = P::load(h_);
-        // The Hermite cubic of (g, g') at the ends has a turning point inside (or close): as
-        // hermite_turning_points, with a margin on the position of the cubic's vertex.
-        auto turning = [&](const P& g0, const P& g1, const P& d0, const P& d1) {
-            const P m0 = h * d0, m1 = h * d1, D_ = g1 - g0;
-            const P a3 = B(3.0) * ((m0 + m1) - B(2.0) * D_);
-            const P b2 = B(2.0) * ((B(3.0) * D_ - B(2.0) * m0) - m1);
-            const P disc = b2 * b2 - B(4.0) * (a3 * m0);
-            const P vertex = (zero - b2) / (B(2.0) * a3);
-            return ((d0 * d1) < zero) | ((disc > zero) & (vertex > B(-0.01)) & (vertex < B(1.01)));
-        };
-        constexpr int zc = D - 1, vxc = D, vzc = 2 * D - 1;
-        const P gz = param(ground_z), nx = param(net_x);
-        const P g0 = y0[zc] - gz, g1 = y1[zc] - gz;
-        int want = bits((g0 <= zero) | (g1 <= zero) | turning(g0, g1, y0[vzc], y1[vzc]));
-        want |= apex_open_ & bits(((y0[vzc] >= zero) & (y1[vzc] <= zero)) |
-                                  turning(y0[vzc], y1[vzc], f0[vzc], f1[vzc]));
-        const P n0 = y0[0] - nx, n1 = y1[0] - nx;
-        want |= net_open_ & bits(((n0 < zero) & (n1 >= zero)) | turning(n0, n1, y0[vxc], y1[vxc]));
-        if (bounded_ != 0) {
-            // d|u|/dt changes sign (u . a), or |u| passes a bound of the fitted range.
-            P p0 = zero, p1 = zero, uu0 = zero, uu1 = zero;
-            const Param wind3[3] = {wind_x, wind_y, wind_z}, wind2[2] = {wind_x, wind_z};
-            for (int c = 0; c < D; ++c) {
-                const P w = param(D == 3 ? wind3[c] : wind2[c % 2]);
-                const P u0 = y0[D + c] - w, u1 = y1[D + c] - w;
-                p0 = p0 + u0 * f0[D + c];
-                p1 = p1 + u1 * f1[D + c];
-                uu0 = uu0 + u0 * u0;
-                uu1 = uu1 + u1 * u1;
-            }
-            const P s0 = sqrt(uu0), s1 = sqrt(uu1), lo = param(speed_lo), hi = param(speed_hi);
-            const auto in0 = (s0 >= lo) & (s0 <= hi), in1 = (s1 >= lo) & (s1 <= hi);
-            want |= bounded_ & bits(((p0 * p1) <= zero) | (in0 ^ in1));
-        }
         int live = 0;
         for (int l = 0; l < W; ++l) live |= active_[l] ? (1 << l) : 0;
-        if (dense_always_) want = live;
-        want &= live & ~bits(P::load(error_) > B(1.0));  // rejected steps need none
+        // Every accepted step the screen did not show quiet (quiet ones need none).
+        const int want = live & ~quiet_ & ~bits(P::load(error_) > B(1.0));
         dense_lanes_ = want;
         if (want == 0) return;
 
+        P y0[N], y1[N];
+        load(y_, y0);
+        load(y1_, y1);
+        const P h = P::load(h_);
         P k[16][N], acc[N];
         for (int j = 0; j < 13; ++j) load(k_[j], k[j]);
         stages_from<13, 16>(k, y0, h, acc);
@@ -587,6 +683,11 @@ private:
     // Bit l for lane l: its flight has no apex / net crossing yet; its model states a range.
     int apex_open_ = 0, net_open_ = 0, bounded_ = 0;
     int dense_lanes_ = 0;  // lanes whose interpolant this round's extension holds
+    int spin_ok_ = 0;      // the spin is inside the model's fitted range
+    int to_limit_ = 0;     // the lane's trial step ends at the time limit
+    int quiet_ = 0;        // this round's trial step, if accepted, holds nothing to look for
+    int inside1_ = 0;      // the speed at the trial step's end is inside the range, the spin too
+    int quiet_ground_ = 0, quiet_apex_ = 0, quiet_net_ = 0;  // events the screen ruled out
 
     std::optional<FlightStepper> slot_[W];
     FlightStepper* lane_[W] = {};  // the flight in each lane (in slot_, or the caller's)
@@ -601,6 +702,9 @@ private:
     alignas(64) double f_[N][W] = {};
     alignas(64) double h_[W] = {};
     alignas(64) double error_[W] = {};
+    alignas(64) double t0_[W] = {};      // the lane's time (the start of its step)
+    alignas(64) double t1_[W] = {};      // RK4: the end of the step on the grid
+    alignas(64) double speed1_[W] = {};  // air speed at the trial step's end
     alignas(64) double y1_[N][W] = {};
     alignas(64) double k_[13][N][W] = {};
     alignas(64) double dense_[5][N][W] = {};
