@@ -575,11 +575,9 @@ private:
         for (int j = 0; j < 13; ++j) store(k[j], k_[j]);
     }
 
-    // Which lanes' steps, if accepted, may need their interpolant (a conservative screen: an
-    // event may lie inside, or the speed may reach an extremum or a bound of the fitted range),
-    // and for those the continuous extension of dop853_dense (three more stages and seven
-    // coefficients), in the same operations. Lanes the screen passes over need none; should one
-    // need it after all, its stepper redoes the step.
+    // The continuous extension of dop853_dense (three more stages and seven coefficients), in the
+    // same operations, for the accepted steps screen_quiet did not clear: only those can need
+    // their interpolant. (A stepper that needs one it did not get redoes the step.)
     void dop853_extension() {
         using namespace dop853;
         auto B = [](double x) { return P::broadcast(x); };
