@@ -136,9 +136,6 @@ BatchReport run_batch(const Scenario& base, const std::vector<BatchColumn>& colu
         std::lock_guard<std::mutex> lock(error_mutex);
         report.errors.emplace_back(i, e.what());
     };
-    auto finished_row = [&]() {
-        if (done != nullptr) done->fetch_add(1, std::memory_order_relaxed);
-    };
     auto cancelled = [&]() { return cancel != nullptr && cancel->load(std::memory_order_relaxed); };
     // The scalar stepper checks the same flag every step (a token without a poll: thread-safe).
     CancelToken row_cancel(cancel);
@@ -153,6 +150,18 @@ BatchReport run_batch(const Scenario& base, const std::vector<BatchColumn>& colu
     // least, runs the second pass, and threads that have not seen the flag skip its walk.
     std::atomic<bool> any_spatial{false};
     auto worker = [&]() {
+        // Finished rows are counted here and added to `done` sixteen at a time: a shared counter
+        // written for every row bounces its cache line between the threads (and the line of any
+        // flag beside it, such as the caller's cancel flag).
+        constexpr std::size_t report_every = 16;
+        std::size_t finished = 0;
+        auto flush = [&]() {
+            if (done != nullptr && finished > 0) done->fetch_add(finished, std::memory_order_relaxed);
+            finished = 0;
+        };
+        auto finished_row = [&]() {
+            if (++finished == report_every) flush();
+        };
         for (int pass = 0; pass < (use_lanes ? 2 : 1); ++pass) {
             if (pass == 1 && !any_spatial.load()) break;
             const lanes::Shape shape = pass == 0 ? lanes::Shape::planar : lanes::Shape::spatial;
@@ -233,6 +242,7 @@ BatchReport run_batch(const Scenario& base, const std::vector<BatchColumn>& colu
             };
             lanes::run(shape, base.method, source, sink, cancel);
         }
+        flush();
     };
     if (n_threads == 1) {
         worker();

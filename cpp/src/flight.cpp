@@ -131,6 +131,11 @@ namespace {
 // Step-size factor from a scaled error: safety 0.9, bounded growth and shrink (Hairer et al.).
 double step_factor(double err, double order, double shrink, double grow) {
     if (err == 0.0) return grow;
+    // Where 0.9 err^(-1/order) lies above the growth bound by far more than pow's rounding, the
+    // clamp gives the bound without the power (the bound is met at err = (0.9/grow)^order:
+    // 2.56e-7 for DOP853, 1.89e-4 for Dormand-Prince 5(4); a first step is often that small).
+    if (order == 8.0 && grow == 6.0 && err < 2.5e-7) return grow;
+    if (order == 5.0 && grow == 5.0 && err < 1.8e-4) return grow;
     return std::clamp(0.9 * std::pow(err, -1.0 / order), shrink, grow);
 }
 
