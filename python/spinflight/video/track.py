@@ -1084,7 +1084,9 @@ def track_video(
         moved = np.array(list(steadier.shifts.values()))
         warnings.append(
             f"camera shake: {len(moved)} of {len(index_all)} frames moved against the background (up to "
-            f"{float(np.max(np.hypot(moved[:, 0], moved[:, 1]))):.1f} px) were lined up with it before the ball was looked for"
+            f"{float(np.max(np.hypot(moved[:, 0], moved[:, 1]))):.1f} px) were lined up with it before the ball was looked for; "
+            "the lining up leaves sub-pixel errors that change smoothly along the flight, which a fit's stated "
+            "uncertainties do not include (on rendered clips shaken by 3 px, g scattered 2-3 times its stated error)"
         )
     if keep.sum() < 5:
         warnings.append(f"only {int(keep.sum())} frames show the ball: too few to fit a flight")
