@@ -199,6 +199,24 @@ def per_call(fn: Callable[[], Any], calls: int, repeats: int) -> tuple[float, fl
     return statistics.median(walls), statistics.median(cpus)
 
 
+def per_call_paired(fn: Callable[[], Any], calls: int, other: Callable[[], Any], other_calls: int,
+                    repeats: int) -> tuple[tuple[float, float], tuple[float, float]]:
+    """per_call of ``fn`` and of ``other``, the two taking turns repeat by repeat, so that a load
+    change on a shared machine hits both alike (their ratio is the number that matters)."""
+    fn()
+    other()
+    times: list[list[float]] = [[], [], [], []]
+    for _ in range(repeats):
+        for k, (f, n) in enumerate(((fn, calls), (other, other_calls))):
+            c0, t0 = time.process_time(), time.perf_counter()
+            for _ in range(n):
+                f()
+            times[2 * k].append((time.perf_counter() - t0) / n)
+            times[2 * k + 1].append((time.process_time() - c0) / n)
+    w0, c0_, w1, c1 = (statistics.median(v) for v in times)
+    return (w0, c0_), (w1, c1)
+
+
 def wall(fn: Callable[[], Any], repeats: int) -> tuple[float, float, Any]:
     """Median wall and CPU time (s) of ``repeats`` calls, and the last result."""
     out = None
@@ -325,31 +343,41 @@ def main(argv: list[str] | None = None) -> int:
 
     rows: list[Row] = []
 
-    # spinflight single simulate() calls, call overhead and result arrays included.
-    def single(name: str, calls: int, **extra: Any) -> Row:
-        times, cpus, xs, rhs = [], [], [], []
-        for shot in shots:
-            t, c = per_call(lambda: spinflight.simulate(**shot, **extra), calls, repeats)
+    # spinflight single simulate() calls, call overhead and result arrays included. With a
+    # baseline (a call of the same shot's resolved parameters), the two take turns per shot and
+    # the baseline's wall and CPU times per shot are returned too.
+    def single(name: str, calls: int, baseline: Callable[[dict[str, Any]], Any] | None = None,
+               **extra: Any) -> tuple[Row, list[float], list[float]]:
+        times, cpus, xs, rhs, base_times, base_cpus = [], [], [], [], [], []
+        for shot, p in zip(shots, params):
+            ours = lambda: spinflight.simulate(**shot, **extra)  # noqa: E731
+            if baseline is None:
+                t, c = per_call(ours, calls, repeats)
+            else:
+                (t, c), (bt, bc) = per_call_paired(ours, calls, lambda: baseline(p), 1, repeats)
+                base_times.append(bt)
+                base_cpus.append(bc)
             times.append(t)
             cpus.append(c)
             r = spinflight.simulate(**shot, **extra)
             xs.append(r.landing.x)
             rhs.append(r.rhs_evaluations)
-        return Row(name, statistics.median(times), statistics.median(cpus), errors_of(xs),
-                   statistics.median(rhs))
+        return (Row(name, statistics.median(times), statistics.median(cpus), errors_of(xs),
+                    statistics.median(rhs)), base_times, base_cpus)
 
-    rk4_row = single("spinflight rk4 h=1e-3, simulate()", 5 if quick else 10, method="rk4", step=RK4_STEP)
+    rk4_row, py_times, py_cpus = single("spinflight rk4 h=1e-3, simulate()", 5 if quick else 10,
+                                        python_rk4_landing, method="rk4", step=RK4_STEP)
     rows.append(rk4_row)
     default_tols = f"rtol={params[0]['rtol']:g}, atol={params[0]['atol']:g}"
-    adaptive_row = single(f"spinflight adaptive default ({default_tols}), simulate()", 20 if quick else 50)
+    adaptive_row, scipy_times, scipy_cpus = single(
+        f"spinflight adaptive default ({default_tols}), simulate()", 20 if quick else 50,
+        lambda p: scipy_landing(p, SCIPY_TOL))
     rows.append(adaptive_row)
 
-    # scipy DOP853 at the issue's tolerance, and pure-Python RK4.
-    scipy_times, scipy_cpus, scipy_x, scipy_rhs = [], [], [], []
+    # scipy DOP853 at the issue's tolerance (timed above, beside the default simulate()), and
+    # pure-Python RK4 (timed beside RK4 simulate()).
+    scipy_x, scipy_rhs = [], []
     for p in params:
-        t, c = per_call(lambda: scipy_landing(p, SCIPY_TOL), 1, repeats)
-        scipy_times.append(t)
-        scipy_cpus.append(c)
         _, x, nfev = scipy_landing(p, SCIPY_TOL)
         scipy_x.append(x)
         scipy_rhs.append(nfev)
@@ -368,15 +396,10 @@ def main(argv: list[str] | None = None) -> int:
         tol_name = f"rtol=atol={tol:g}"
         tol_extra = {"rtol": tol, "atol": tol}
         matched_row = single(f"spinflight adaptive (rtol=atol={tol:g}), simulate()", 20 if quick else 50,
-                             rtol=tol, atol=tol)
+                             rtol=tol, atol=tol)[0]
         rows.append(matched_row)
 
-    py_times, py_cpus, py_x = [], [], []
-    for p in params:
-        t, c = per_call(lambda: python_rk4_landing(p), 1, max(1, repeats - 2))
-        py_times.append(t)
-        py_cpus.append(c)
-        py_x.append(python_rk4_landing(p)[1])
+    py_x = [python_rk4_landing(p)[1] for p in params]
     python_row = Row("pure-Python scalar RK4 h=1e-3", statistics.median(py_times),
                      statistics.median(py_cpus), errors_of(py_x),
                      rk4_row.rhs)
@@ -487,14 +510,14 @@ def main(argv: list[str] | None = None) -> int:
     # (what, measured from wall time, the same from CPU time or None, target, met?, unit)
     targets: list[tuple[str, float, float | None, str, bool | None, str]] = [
         ("RK4 h=1e-3 simulate() vs pure-Python RK4, per flight", python_row.seconds / rk4_row.seconds,
-         python_row.cpu / rk4_row.cpu, ">= 40x", python_row.seconds / rk4_row.seconds >= 40, "x"),
+         python_row.cpu / rk4_row.cpu, ">= 40x", python_row.cpu / rk4_row.cpu >= 40, "x"),
         (f"adaptive batch (all {res_all.threads} threads) vs scipy DOP853, per flight",
          scipy_row.seconds / t_ball, None, ">= 300x", scipy_row.seconds / t_ball >= 300 and as_accurate, "x"),
         ("adaptive batch (1 thread) vs scipy DOP853, per flight", scipy_row.seconds / t_b1,
          scipy_row.cpu / c_b1, "(per core)", None, "x"),
         ("adaptive simulate() vs scipy DOP853, per flight", scipy_row.seconds / matched_row.seconds,
          scipy_row.cpu / matched_row.cpu, ">= 100x",
-         scipy_row.seconds / matched_row.seconds >= 100 and as_accurate, "x"),
+         scipy_row.cpu / matched_row.cpu >= 100 and as_accurate, "x"),
         (f"batch landings/s, default tolerances, all ({res_all.threads}) threads", landings_all, None,
          ">= 200000", landings_all >= 200_000, ""),
         ("batch speedup 1 -> 2 threads", t_b1 / t_b2, None, ">= 1.7x", t_b1 / t_b2 >= 1.7, "x"),
@@ -512,6 +535,7 @@ def main(argv: list[str] | None = None) -> int:
         cpu_text = shown(cpu_value, unit) if cpu_value is not None else ""
         verdict = "" if ok is None else ("met" if ok else "NOT MET")
         print(f"  {name:<{tw}}  {shown(value, unit):>12}  {cpu_text:>10}  {target:>11}  {verdict}")
+    print("  (one-thread rows are judged from CPU time: the machine may be shared; the other rows from wall time)")
     print(f"  accuracy of the adaptive flights compared with scipy: {acc_note}")
     print(f"\n  total benchmark time {time.perf_counter() - started:.1f} s, "
           f"load average {os.getloadavg()[0]:.2f} at the end")

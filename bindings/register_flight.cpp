@@ -349,10 +349,15 @@ void register_flight(py::module_& m) {
         "fly_launch",
         [](const Scenario& base, py::object speed, py::object angle, py::object spin,
            py::object azimuth, py::object height) {
+            static const ParameterInfo* const rows[5] = {&numeric_row("speed"), &numeric_row("angle"),
+                                                         &numeric_row("spin"), &numeric_row("azimuth"),
+                                                         &numeric_row("height")};
             auto flight = std::make_unique<Flight>();
             Scenario& s = flight->scenario;
             s = base;
-            auto set = [&](const char* name, const py::object& value) {
+            auto set = [&](int which, const py::object& value) {
+                const ParameterInfo& p = *rows[which];
+                const char* name = p.name;
                 if (value.is_none()) return;
                 double v;
                 if (!plain_number(value.ptr(), v)) {
@@ -362,15 +367,14 @@ void register_flight(py::module_& m) {
                                               " is not a number");
                     v = py::cast<double>(value);
                 }
-                const ParameterInfo& p = numeric_row(name);
                 check_parameter(p, v);
                 s.*p.member = v;
             };
-            set("speed", speed);
-            set("angle", angle);
-            set("spin", spin);
-            set("azimuth", azimuth);
-            set("height", height);
+            set(0, speed);
+            set(1, angle);
+            set(2, spin);
+            set(3, azimuth);
+            set(4, height);
             validate(s);
             return fly_validated(std::move(flight));
         },
