@@ -46,6 +46,7 @@ namespace {
 
 struct Avx4 {
     static constexpr int width = 4;
+    static constexpr bool inline_rhs = true;  // lane_engine.hpp
     __m256d v;
 
     struct Mask {

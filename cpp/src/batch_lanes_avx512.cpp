@@ -46,6 +46,7 @@ namespace {
 
 struct Avx8 {
     static constexpr int width = 8;
+    static constexpr bool inline_rhs = true;  // lane_engine.hpp
     __m512d v;
 
     struct Mask {

@@ -13,13 +13,15 @@
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
+#include <type_traits>
 
 #include "spinflight/flight.hpp"
 #include "spinflight/integrators.hpp"
 #include "spinflight/lanes.hpp"
 
-// The right-hand side inlined into every stage: a call per stage spills the packs (GCC leaves
-// some of the fifteen calls out of line on its own).
+// The SIMD packs' right-hand side is inlined into every stage: a call per stage spills the packs
+// (GCC leaves some of the fifteen calls out of line on its own). Not the portable packs': their
+// fifteen copies of four scalar lanes outgrow the instruction cache.
 #if defined(__GNUC__) || defined(__clang__)
 #define SPINFLIGHT_LANE_INLINE [[gnu::always_inline]] inline
 #else
@@ -27,6 +29,12 @@
 #endif
 
 namespace spinflight::lanes {
+
+// A pack asks for the inlined right-hand side with `static constexpr bool inline_rhs = true`.
+template <class P, class = void>
+struct inlines_rhs : std::false_type {};
+template <class P>
+struct inlines_rhs<P, std::void_t<decltype(P::inline_rhs)>> : std::bool_constant<P::inline_rhs> {};
 
 template <class P, int D>
 class Engine {
@@ -421,8 +429,18 @@ private:
 
     P param(Param i) const { return P::load(&param_[i][0]); }
 
-    // dy/dt for the packed states y (Dynamics::operator() without spin decay).
+    // dy/dt for the packed states y (Dynamics::operator() without spin decay): inlined where the
+    // pack asks for it, else left to the compiler.
     SPINFLIGHT_LANE_INLINE void rhs(const P* y, P* dy) const {
+        if constexpr (inlines_rhs<P>::value) {
+            rhs_body(y, dy);
+        } else {
+            rhs_call(y, dy);
+        }
+    }
+    void rhs_call(const P* y, P* dy) const { rhs_body(y, dy); }
+
+    SPINFLIGHT_LANE_INLINE void rhs_body(const P* y, P* dy) const {
         const P zero = P::broadcast(0.0);
         const P k = param(k_air);
         for (int c = 0; c < D; ++c) dy[c] = y[D + c];
