@@ -382,7 +382,9 @@ private:
         quiet_apex_ = exact & ~apex;
         quiet_net_ = exact & ~net;
         int noisy = ground | apex | net;
-        for (int c = 0; c < N; ++c) noisy |= bits((y1[c] - y1[c]) != zero);  // not finite
+        auto not_finite = (y1[0] - y1[0]) != zero;
+        for (int c = 1; c < N; ++c) not_finite = not_finite | ((y1[c] - y1[c]) != zero);
+        noisy |= bits(not_finite);
         // The validity: |u| at both ends as Dynamics::air_speed, u.a as update_validity's dot
         // products (Eigen's order; in the plane the y terms are exact zeros).
         const Param wind3[3] = {wind_x, wind_y, wind_z}, wind2[2] = {wind_x, wind_z};
@@ -397,10 +399,10 @@ private:
         }
         const P s0 = sqrt(uu0), s1 = sqrt(uu1), lo = param(speed_lo), hi = param(speed_hi);
         s1.store(speed1_);
-        const int in0 = bits((s0 >= lo) & (s0 <= hi)), in1 = bits((s1 >= lo) & (s1 <= hi));
-        inside1_ = in1 & spin_ok_;
-        int turns = in0 ^ in1;
-        if (method_ != Method::rk4) turns |= bits(p0 < zero) ^ bits(p1 < zero);
+        const auto in0 = (s0 >= lo) & (s0 <= hi), in1 = (s1 >= lo) & (s1 <= hi);
+        inside1_ = bits(in1) & spin_ok_;
+        int turns = bits(in0 ^ in1);
+        if (method_ != Method::rk4) turns |= bits((p0 < zero) ^ (p1 < zero));
         noisy |= bounded_ & turns;
         int live = 0;
         for (int l = 0; l < W; ++l) live |= active_[l] ? (1 << l) : 0;
