@@ -170,3 +170,28 @@ def test_weight_in_the_cli_uses_the_stated_noise_for_outliers(tmp_path, capsys):
     assert main(argv + ["--weight", "dltres"]) == 0
     out = capsys.readouterr().out
     assert "outliers" not in out and "weights   1/dltres^2 (column 'pt1_dltres')" in out
+
+
+def test_dltdv_confidence_intervals_give_each_point_its_sigma(tmp_path):
+    path = _dltdv(tmp_path, points=NOISY)
+    # DLTdv5's saver: pt1_X+-CI,... per frame (95 % half-widths, the calibration's mm), NaN where
+    # not digitized; its last value repeats the one before (it writes CI(i,j), not CI(i,j+1))
+    axis_share = np.array([0.8, 1.0, 1.2])
+    head = ",".join(f"pt{p}_{a}+-CI" for p in (1, 2) for a in "XYZ") + ","
+    lines = [head]
+    for k in range(T.size):
+        pt1 = ["NaN"] * 3 if k in GAPS else [f"{1.959964 * SIGMA[k] * 1000 * s:.6f}" for s in axis_share]
+        pt2 = ["NaN", "NaN", "NaN"]
+        lines.append(",".join(pt1 + pt2[:2] + [pt2[1]]))
+    _write(tmp_path, "trial01xyzCI.csv", "\n".join(lines) + "\n")
+    f = read_flight(path, object="pt1", frame_rate=RATE, columns="t,x (mm),y (mm),z (mm)")
+    keep = np.setdiff1d(np.arange(T.size), GAPS)
+    q = f.quality_column("sigma")
+    assert q.text == "pt1_sigma" and q.kind == "error"
+    # rms of the three half-widths / 1.96: SIGMA (mm) x sqrt(mean(share^2))
+    np.testing.assert_allclose(q.values, SIGMA[keep] * 1000 * np.sqrt(np.mean(axis_share**2)), rtol=1e-6)
+    assert f.quality_column("dltres").text == "pt1_dltres"  # the residual file is joined too
+    assert any("95 % confidence intervals of trial01xyzCI.csv" in n for n in f.notes)
+    r = fit(f, ["speed", "angle", "height", "t0", "azimuth"], "paper", spin_vector=list(SPIN_RPM), weights="sigma")
+    u = fit(f, ["speed", "angle", "height", "t0", "azimuth"], "paper", spin_vector=list(SPIN_RPM))
+    assert r.stderr("speed") < 0.6 * u.stderr("speed") and abs(r.value("speed") - 14.0) < 3 * r.stderr("speed")

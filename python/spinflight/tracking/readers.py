@@ -24,7 +24,7 @@ ball_ncams``, as anipose writes, with a frame column ``fnum``) reads the point n
 ``object=``, its quality columns under their plain names (``error``, ``ncams``). DLTdv and Argus
 ``*xyzpts.csv`` (``pt1_X,pt1_Y,pt1_Z`` or ``ball_x,...``, no time column: row k is frame k from
 1, timed by ``frame_rate=``) are such tables; the ``*xyzres.csv`` saved beside one is joined to it
-as each point's residual. ``kinovea``: Kinovea trajectory exports (see :mod:`.kinovea`), CSV
+as each point's residual, DLTdv's ``*xyzCI.csv`` as each point's standard deviation (``sigma``). ``kinovea``: Kinovea trajectory exports (see :mod:`.kinovea`), CSV
 (``"Time","ball/0/X","ball/0/Y"``) or gnuplot text, their millisecond-rounded times put back on
 the video's frame clock.
 
@@ -973,7 +973,7 @@ QUALITY_NAMES = {
     "camerascount", "cameracount", "views", "nviews", "markercount", "confidence", "conf", "quality",
     "markerquality", "score", "likelihood",
     # DLTdv / Argus residuals (pt1_dltres), standard deviations and uncertainties of a position
-    "dltres", "res", "sigma", "sd", "std", "stdev", "uncertainty",
+    "dltres", "res", "sigma", "sd", "std", "stdev", "uncertainty", "ci",
 }
 
 
@@ -1729,56 +1729,115 @@ def read_flight(
 
 
 #: DLTdv and Argus save a point file and a residual file side by side: PREFIXxyzpts.csv and
-#: PREFIXxyzres.csv, one row per frame in both.
-_POINTS_SUFFIX, _RESIDUALS_SUFFIX = "xyzpts.csv", "xyzres.csv"
+#: PREFIXxyzres.csv, one row per frame in both; DLTdv may add PREFIXxyzCI.csv, the 95 %
+#: confidence interval of each coordinate (``pt1_X+-CI``).
+_POINTS_SUFFIX, _RESIDUALS_SUFFIX, _CI_SUFFIX = "xyzpts.csv", "xyzres.csv", "xyzci.csv"
+#: A 95 % confidence half-width in standard deviations (normal errors).
+_CI95 = 1.959964
 
 
-def _join_residuals(source: str, text: str, limit: int) -> tuple[str, list[str]]:
-    """The text of a DLTdv / Argus ``*xyzpts.csv`` with the columns of the ``*xyzres.csv``
-    beside it appended (each point's residual as its quality column ``pt1_dltres``, or
-    ``ball_residual`` for Argus, which names the residual column by the point), and a note; the
-    text unchanged when there is no such file."""
-    folder, base = os.path.split(source)
-    if not base.lower().endswith(_POINTS_SUFFIX):
-        return text, []
-    want = (base[: -len(_POINTS_SUFFIX)] + _RESIDUALS_SUFFIX).lower()
+def _sidecar(folder: str, base: str, suffix: str, limit: int) -> tuple[str | None, list[str] | str]:
+    """(file name, its non-blank lines) of PREFIX+suffix beside a points file, (None, []) when
+    there is none, (name, problem) when it cannot be read."""
+    want = (base[: -len(_POINTS_SUFFIX)] + suffix).lower()
     try:
         match = next((n for n in os.listdir(folder or ".") if n.lower() == want), None)
     except OSError:
-        return text, []
+        return None, []
     if match is None:
-        return text, []
-    path = os.path.join(folder, match)
+        return None, []
     try:
-        with open(path, "rb") as fh:
-            res_raw = fh.read(limit + 1)
-        res_text = res_raw.decode("utf-8-sig", errors="replace")
+        with open(os.path.join(folder, match), "rb") as fh:
+            raw = fh.read(limit + 1)
     except OSError as exc:
-        return text, [f"residual file {match} beside it not read: {exc.strerror or exc}"]
+        return match, f"not read: {exc.strerror or exc}"
+    return match, [ln for ln in raw.decode("utf-8-sig", errors="replace").splitlines() if ln.strip()]
+
+
+def _names(line: str) -> list[str]:
+    cells = [c.strip().strip('"') for c in line.split(",")]
+    while cells and not cells[-1]:  # MATLAB's writer leaves a comma after the last name
+        cells.pop()
+    return cells
+
+
+def _row_cells(line: str, k: int) -> list[str]:
+    c = line.split(",")[:k]
+    return c + [""] * (k - len(c))
+
+
+def _ci_sigma(head: list[str], rows: list[str]) -> tuple[list[str], list[list[str]]]:
+    """DLTdv's ``pt1_X+-CI, pt1_Y+-CI, pt1_Z+-CI`` as one standard deviation per point and row,
+    ``pt1_sigma`` = rms of the three half-widths / 1.96 (the calibration's unit)."""
+    index: dict[str, dict[str, int]] = {}
+    for j, name in enumerate(head):
+        base = name.replace(" ", "")
+        if base.lower().endswith("+-ci") and "_" in base:
+            point, axis = base[:-4].rsplit("_", 1)
+            index.setdefault(point, {})[axis.lower()] = j
+    points = [p for p, axes in index.items() if set(axes) >= {"x", "y", "z"}]
+    out_rows = []
+    for line in rows:
+        cells = _row_cells(line, len(head))
+        row = []
+        for p in points:
+            try:
+                v = [float(cells[index[p][a]]) for a in "xyz"]
+            except ValueError:
+                v = [math.nan]
+            ok = all(math.isfinite(x) and x >= 0 for x in v)
+            row.append(repr(math.sqrt(sum(x * x for x in v) / 3.0) / _CI95) if ok else "")
+        out_rows.append(row)
+    return [f"{p}_sigma" for p in points], out_rows
+
+
+def _join_residuals(source: str, text: str, limit: int) -> tuple[str, list[str]]:
+    """The text of a DLTdv / Argus ``*xyzpts.csv`` with the columns of the files saved beside
+    it appended, and notes: the ``*xyzres.csv`` (each point's residual as its quality column
+    ``pt1_dltres``, or ``ball_residual`` for Argus, which names the residual column by the
+    point) and DLTdv's ``*xyzCI.csv`` (each point's standard deviation ``pt1_sigma`` from its
+    three 95 % confidence half-widths). The text unchanged when there are none."""
+    folder, base = os.path.split(source)
+    if not base.lower().endswith(_POINTS_SUFFIX):
+        return text, []
     pts_lines = [ln for ln in text.splitlines() if ln.strip()]
-    res_lines = [ln for ln in res_text.splitlines() if ln.strip()]
-    if not pts_lines or not res_lines or "," not in pts_lines[0]:
-        return text, [f"residual file {match} beside it not used: it or the point file is empty or not comma-separated"]
-    if len(pts_lines) != len(res_lines):
-        return text, [f"residual file {match} beside it not used: {len(res_lines) - 1} rows for {len(pts_lines) - 1} "
-                      "frames of points (they were not saved together)"]
-    head = pts_lines[0].split(",")
-    while head and not head[-1].strip():  # MATLAB's writer leaves a comma after the last name
-        head.pop()
-    res_head = [c.strip().strip('"') for c in res_lines[0].split(",")]
-    while res_head and not res_head[-1]:
-        res_head.pop()
+    if not pts_lines or "," not in pts_lines[0]:
+        return text, []
+    head = _names(pts_lines[0])
     points = set(_wide_triples(head))
-    res_head = [f"{c}_residual" if c in points else c for c in res_head]
-    n, m = len(head), len(res_head)
-
-    def cells(line: str, k: int) -> list[str]:
-        c = line.split(",")[:k]
-        return c + [""] * (k - len(c))
-
-    out = [",".join(head + res_head)]
-    out += [",".join(cells(a, n) + cells(b, m)) for a, b in zip(pts_lines[1:], res_lines[1:])]
-    return "\n".join(out) + "\n", [f"residuals of each point from {match} (the DLT residual, in pixels)"]
+    rows = [_row_cells(a, len(head)) for a in pts_lines[1:]]
+    notes: list[str] = []
+    joined = False
+    for suffix in (_RESIDUALS_SUFFIX, _CI_SUFFIX):
+        match, lines = _sidecar(folder, base, suffix, limit)
+        what = "residual file" if suffix == _RESIDUALS_SUFFIX else "confidence-interval file"
+        if match is None:
+            continue
+        if isinstance(lines, str):
+            notes.append(f"{what} {match} beside it {lines}")
+            continue
+        if len(lines) != len(pts_lines):
+            notes.append(f"{what} {match} beside it not used: {len(lines) - 1} rows for {len(pts_lines) - 1} "
+                         "frames of points (they were not saved together)")
+            continue
+        extra_head = _names(lines[0])
+        if suffix == _RESIDUALS_SUFFIX:
+            extra_head = [f"{c}_residual" if c in points else c for c in extra_head]
+            extra = [_row_cells(b, len(extra_head)) for b in lines[1:]]
+            notes.append(f"residuals of each point from {match} (the DLT residual, in pixels)")
+        else:
+            extra_head, extra = _ci_sigma(extra_head, lines[1:])
+            if not extra_head:
+                notes.append(f"{what} {match} beside it not used: no pt_X+-CI, pt_Y+-CI, pt_Z+-CI columns")
+                continue
+            notes.append(f"standard deviation of each point from the 95 % confidence intervals of {match} "
+                         "(rms of the three / 1.96, in the calibration's unit)")
+        head = head + extra_head
+        rows = [a + b for a, b in zip(rows, extra)]
+        joined = True
+    if not joined:
+        return text, notes
+    return "\n".join([",".join(head)] + [",".join(r) for r in rows]) + "\n", notes
 
 
 # ---------------------------------------------------------------------------------------------
