@@ -76,7 +76,8 @@ def add_tracking_options(parser: argparse.ArgumentParser) -> None:
                         "one whose rows are frames (DLTdv and Argus -xyzpts.csv)")
     g.add_argument("--no-gravity-check", dest="gravity_check", action="store_false",
                    help="do not check the up axis and unit-less lengths against the marks' own acceleration (a flight "
-                        "that truly moves otherwise: a ball on a tilted table); the notes say the check was skipped")
+                        "that truly moves otherwise: a ball on a tilted table); by default both checks run, and the notes "
+                        "say when they were skipped")
     g.add_argument("--initial", choices=METHODS, default="fit",
                    help="launch estimate: fit = cubic over the first 0.3 s (default), "
                         "paper = mean derivative over the first four points")

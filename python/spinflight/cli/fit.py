@@ -68,10 +68,11 @@ def register(sub: Any) -> None:
                    help="comma-separated free parameters, e.g. spin,speed,angle,t0,cl_scale (default: "
                         "speed,angle,height,t0[,azimuth],spin)")
     p.add_argument("--bound", type=_bound, action="append", default=[], metavar="NAME=LOW:HIGH",
-                   help="bounds for a free parameter (repeatable)")
+                   help="bounds for a free parameter (repeatable; default: the parameter's own bounds)")
     p.add_argument("--start", type=_start, action="append", default=[], metavar="NAME=VALUE[,...]",
                    help="start (or fixed) value, one per flight for per-flight parameters (repeatable); "
-                        "x0=X (y0=Y) holds a known launch position on the data's axes")
+                        "x0=X (y0=Y) holds a known launch position on the data's axes; by default the start is "
+                        "the data's estimate")
     p.add_argument("--weight", metavar="COLUMN",
                    help="weight each point by a quality column of the files: an error (residual, reprojection_error, "
                         "dltres, sigma...) as 1/error^2, a camera count (ncams, cameras) as the count; the standard "
