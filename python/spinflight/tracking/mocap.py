@@ -24,6 +24,15 @@ the programs write them:
   with ``FILE_VERSION``), then either a column line (``Frame  Time  ball X  ball Y  ball Z``, or
   only ``ball X ...``) or the data at once, three columns (mm) per marker. A marker not seen on a
   frame is written as ``0 0 0`` (or empty cells). QTM's frame is z up.
+- **OpenSim TRC** (written by OpenSim, Pose2Sim, Vicon, Motive, Qualisys and others; tab
+  separated): ``PathFileType  4  (X/Y/Z)  name.trc``, a line of keys ``DataRate CameraRate
+  NumFrames NumMarkers Units OrigDataRate OrigDataStartFrame OrigNumFrames`` over their values,
+  ``Frame#  Time  name1  <empty>  <empty>  name2 ...`` (each name over its X column), then
+  ``X1 Y1 Z1 X2 ...`` and, often after a blank line, one row per frame (frame numbers and times
+  need not start at 1 and 0); a marker not seen is empty cells or NaN; Units mm or m; the
+  header's NumFrames may disagree with the rows (said in the notes). OpenSim's frame is y up,
+  but many writers keep their lab's z up: the reader takes the up axis the marks show (see
+  :func:`~spinflight.tracking.readers.read_flight`).
 
 The object is chosen by name (``object=``, ``--object``; a Vicon ``Subject:Marker`` name also by
 the part after the colon); a file with one object needs none. A ball that the system lost and
@@ -35,6 +44,7 @@ seen; two pieces seen on one frame are refused.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -47,7 +57,10 @@ QUALISYS_FIRST_KEYS = ("NO_OF_FRAMES", "FILE_VERSION")
 #: Motive's length units (metadata ``Length Units``) as the unit names the reader knows.
 MOTIVE_UNITS = {"meters": "m", "metres": "m", "centimeters": "cm", "centimetres": "cm", "millimeters": "mm", "millimetres": "mm"}
 
-FORMAT_NAMES = {"vicon": "Vicon", "motive": "OptiTrack Motive", "qualisys": "Qualisys QTM"}
+FORMAT_NAMES = {"vicon": "Vicon", "motive": "OptiTrack Motive", "qualisys": "Qualisys QTM", "trc": "OpenSim TRC"}
+#: TRC length units (its ``Units`` value) as the unit names the reader knows.
+TRC_UNITS = {"m": "m", "meters": "m", "metres": "m", "cm": "cm", "centimeters": "cm", "centimetres": "cm",
+             "mm": "mm", "millimeters": "mm", "millimetres": "mm"}
 
 
 @dataclass
@@ -101,6 +114,8 @@ def detect(numbered: Sequence[tuple[int, str]], start: int) -> str | None:
                 and any(c[0].lower() in ("righthanded", "lefthanded") or (len(c) > 1 and c[0].lower() == "info"
                         and c[1].lower() in ("version", "framecount")) for c in typed)):
             return "motive"
+    if head.lower() == "pathfiletype" or first.lstrip().lower().startswith("pathfiletype"):
+        return "trc"
     if head.upper() in QUALISYS_FIRST_KEYS and "\t" in first:
         return "qualisys"
     if head.lower() in VICON_BLOCKS and start + 1 < len(numbered):
@@ -364,6 +379,147 @@ def _qualisys(numbered: Sequence[tuple[int, str]], start: int, obj: str | None) 
     )
 
 
+# ---------------------------------------------------------------------------------------------
+# OpenSim TRC
+
+#: A TRC axis cell of the line under the marker names: ``X1``, ``Y1``, ``Z1``, ``X2``...
+_TRC_AXIS = re.compile(r"^([XYZ])(\d+)$", re.IGNORECASE)
+
+
+def _trc_cells(text: str, delim: str = "\t") -> list[str]:
+    line = text.rstrip("\r\n")
+    cells = line.split(delim) if delim != " " else line.split()
+    return [c.strip().strip('"').strip() for c in cells]
+
+
+def _trc(numbered: Sequence[tuple[int, str]], start: int, obj: str | None) -> MocapColumns:
+    """OpenSim's TRC: ``PathFileType 4 (X/Y/Z) name.trc``, a line of keys (``DataRate CameraRate
+    NumFrames NumMarkers Units OrigDataRate OrigDataStartFrame OrigNumFrames``) over a line of
+    their values, ``Frame# Time name1 <empty> <empty> name2 ...`` (each name over its X column),
+    ``<empty> <empty> X1 Y1 Z1 X2 ...``, often a blank line, then one row per frame; tab
+    separated, trailing tabs common; a marker not seen is empty cells or NaN."""
+    head: list[tuple[int, str]] = []
+    i = start
+    while i < len(numbered) and len(head) < 4:
+        if numbered[i][1].strip():
+            head.append(numbered[i])
+        i += 1
+    if len(head) < 4:
+        raise MocapError(numbered[start][0], "TRC file cut short: it needs the PathFileType line, the key line "
+                                             "(DataRate, CameraRate, NumFrames, ...), their values and the marker names")
+    (path_no, path_text), (keys_no, keys_text), (vals_no, vals_text), (names_no, names_text) = head
+    delim = "\t" if "\t" in keys_text else " "
+    keys, vals = _trc_cells(keys_text, delim), _trc_cells(vals_text, delim)
+    meta = {k.lower(): v for k, v in zip(keys, vals) if k}
+    if "datarate" not in meta and "camerarate" not in meta:
+        raise MocapError(keys_no, f"TRC key line {keys_text.strip()[:80]!r} names no DataRate (nor CameraRate)")
+    rate_key = "datarate" if meta.get("datarate") else "camerarate"
+    rate = _rate(meta.get(rate_key, ""), vals_no, "TRC " + ("DataRate" if rate_key == "datarate" else "CameraRate"))
+    notes: list[str] = []
+    raw_unit = meta.get("units", "").strip()
+    unit: str | None
+    if not raw_unit:
+        unit = None
+        notes.append("the TRC header names no Units: lengths taken as metres (checked against the marks' acceleration)")
+    else:
+        unit = TRC_UNITS.get(raw_unit.lower())
+        if unit is None:
+            raise MocapError(vals_no, f"TRC Units {raw_unit!r} is not a length unit known here; known: m, cm, mm")
+    names_cells = _trc_cells(names_text, "\t" if "\t" in names_text else " ")
+    if not names_cells or not names_cells[0].lower().startswith("frame"):
+        raise MocapError(names_no, f"TRC marker line starts with {names_cells[0] if names_cells else ''!r}, not Frame#: "
+                                   "the fourth line of a TRC file is Frame#, Time and the marker names")
+    has_time = len(names_cells) > 1 and names_cells[1].lower().startswith("time")
+    first_coord = 2 if has_time else 1
+    # the X1 Y1 Z1 line, when there is one (some writers leave it out)
+    axis_line = None
+    while i < len(numbered) and not numbered[i][1].strip():
+        i += 1
+    columns: dict[int, dict[str, int]] = {}
+    if i < len(numbered):
+        cells = _trc_cells(numbered[i][1], "\t" if "\t" in numbered[i][1] else " ")
+        for j, c in enumerate(cells):
+            m = _TRC_AXIS.match(c)
+            if m is not None:
+                columns.setdefault(int(m.group(2)), {}).setdefault(m.group(1).lower(), j)
+        if columns:
+            axis_line = numbered[i][0]
+            i += 1
+    named = [(j, c) for j, c in enumerate(names_cells) if j >= first_coord and c]
+    if not columns:  # no axis line: three columns per marker after Frame# and Time
+        columns = {k + 1: {a: first_coord + 3 * k + n for n, a in enumerate("xyz")} for k in range(len(named))}
+        notes.append("no X1 Y1 Z1 line under the marker names: three columns per marker, in order")
+    numbers = sorted(k for k, axes in columns.items() if set(axes) >= {"x", "y", "z"})
+    if not numbers:
+        raise MocapError(axis_line or names_no, "TRC file with no marker whose X, Y and Z columns are named (X1 Y1 Z1 ...)")
+    # each name stands over its marker's X column; names not lined up so are taken in order
+    at = dict(named)
+    if all(at.get(columns[k]["x"]) for k in numbers) and len(named) == len(numbers):
+        marker_name = {k: at[columns[k]["x"]] for k in numbers}
+    else:
+        ordered = [c for _, c in named]
+        marker_name = {k: ordered[n] if n < len(ordered) else f"marker {k}" for n, k in enumerate(numbers)}
+        notes.append(f"the TRC's {len(ordered)} marker names do not stand over the X columns of its {len(numbers)} "
+                     "markers: names taken in order")
+    names = [marker_name[k] for k in numbers]
+    chosen = choose_object(names, obj, "marker")
+    k = numbers[names.index(chosen)]
+    rows = [(n, t) for n, t in numbered[i:] if t.strip()]
+    data_delim = "\t" if "\t" in names_text or any("\t" in t for _, t in rows[:20]) else " "
+    # what the header says against what the file holds
+    for key, shown, have, what in (("numframes", "NumFrames", len(rows), "rows"), ("nummarkers", "NumMarkers", len(numbers), "markers")):
+        said = meta.get(key)
+        try:
+            said_n = int(float(said)) if said else None
+        except ValueError:
+            said_n = None
+        if said_n is not None and said_n != have:
+            notes.append(f"the TRC header says {shown} {said_n}, the file holds {have} {what}: the {what} are read")
+    span = _trc_span(rows, has_time, data_delim)
+    where = f"{chosen!r} of {len(names)} {'markers' if len(names) != 1 else 'marker'}"
+    if span is not None:
+        (f0, f1), (t0, t1) = span
+        clock = f"frames {f0:g}..{f1:g}"
+        if has_time and t0 is not None and t1 is not None:
+            clock += f", time {t0:g}..{t1:g} s from column {names_cells[1]!r}"
+            if f1 > f0 and abs((t1 - t0) - (f1 - f0) / rate) > 0.01 * (f1 - f0) / rate:
+                notes.append(f"the TRC's Time column spans {t1 - t0:.6g} s over frames {f0:g}..{f1:g}, while {rate:g} frames/s "
+                             f"({'DataRate' if rate_key == 'datarate' else 'CameraRate'}) would make it {(f1 - f0) / rate:.6g} s: "
+                             "the Time column is used")
+    else:
+        clock = "no frame with a number"
+    notes.insert(0, f"OpenSim TRC ({path_text.strip()[:80]}): marker {where}, {rate:g} frames/s, {clock}, "
+                    f"lengths in {raw_unit or 'no stated unit'}")
+    time: tuple[int, str, str | None] = (1, names_cells[1], "s") if has_time else (0, names_cells[0], "frame")
+    return MocapColumns(
+        "trc", time, {a: (columns[k][a], f"{chosen} {a.upper()}{k}") for a in "xyz"}, unit, rows, data_delim,
+        names_no, frame_rate=None if has_time else rate, vertical="y", notes=notes,
+    )
+
+
+def _trc_span(rows: list[tuple[int, str]], has_time: bool, delim: str) -> tuple[tuple[float, float], tuple[float | None, float | None]] | None:
+    """(first, last frame number), (first, last time) of a TRC's rows, from the rows that have them."""
+    def clock(text: str) -> tuple[float, float | None] | None:
+        cells = _trc_cells(text, delim)
+        try:
+            f = float(cells[0])
+        except (ValueError, IndexError):
+            return None
+        try:
+            t = float(cells[1]) if has_time else None
+        except (ValueError, IndexError):
+            t = None
+        if not math.isfinite(f) or (t is not None and not math.isfinite(t)):
+            return None
+        return f, t
+
+    first = next((c for c in (clock(t) for _, t in rows) if c is not None), None)
+    last = next((c for c in (clock(t) for _, t in reversed(rows)) if c is not None), None)
+    if first is None or last is None:
+        return None
+    return (first[0], last[0]), (first[1], last[1])
+
+
 #: Row types of Motive's older CSV (format version 1.1, Motive 1.x and Arena): every line starts
 #: with its type.
 _MOTIVE11_ROWS = ("comment", "info", "righthanded", "lefthanded", "rigidbody", "frame")
@@ -518,7 +674,7 @@ def _joined(parts: list[MocapColumns], names: list[str]) -> MocapColumns:
 def parse(numbered: Sequence[tuple[int, str]], start: int, fmt: str, obj: str | None) -> MocapColumns:
     """The columns of the object ``obj`` (None: the only one) of a ``fmt`` export; ``A+B``
     joins the pieces of one track."""
-    reader = {"vicon": _vicon, "motive": _motive, "qualisys": _qualisys}[fmt]
+    reader = {"vicon": _vicon, "motive": _motive, "qualisys": _qualisys, "trc": _trc}[fmt]
     if fmt == "motive" and _first_cell(numbered[start][1].lstrip("\ufeff")).lower() in ("comment", "info", "righthanded", "lefthanded"):
         return _motive11(numbered, start, obj)  # pieces joined there: its rows differ per object
     names = pieces(obj)

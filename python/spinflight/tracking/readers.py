@@ -15,6 +15,10 @@ Formats (``format=None`` detects them):
   Motive CSV, Qualisys QTM TSV; see :mod:`.mocap`), one marker or rigid body chosen with
   ``object=``; their frame rate, length unit and gaps are read from the export. Motive's frame is
   taken as y up, the others' as z up.
+- ``trc``: OpenSim TRC marker files (as OpenSim, Pose2Sim, Vicon, Motive and Qualisys write them;
+  see :mod:`.mocap`), one marker chosen with ``object=``; time from its Time column, lengths in
+  its Units; y up as OpenSim has it unless the marks fall along another of its axes (then that
+  one, said in the notes).
 - ``c3d``: C3D files (binary, told from their bytes; see :mod:`.c3d_file`): one point chosen
   with ``object=``, time from its frame numbers and rate, the up axis from its ``POINT:Y_SCREEN``,
   frames where the point was not seen left out.
@@ -91,7 +95,7 @@ _ID_NAMES = {"id", "object", "objectid", "obj", "marker", "markerid", "ball", "b
 _AXIS_NAMES = {
     axis: {axis, f"{axis}position", f"position{axis}", f"{axis}pos"} for axis in ("x", "y", "z")
 }
-FORMATS = ("logger-pro", "tracker", "csv", "vicon", "motive", "qualisys", "kinovea")
+FORMATS = ("logger-pro", "tracker", "csv", "vicon", "motive", "qualisys", "kinovea", "trc")
 #: Formats told from the bytes (``format=`` is for text tables).
 BINARY_FORMATS = ("tracker-project", "c3d")
 
@@ -1300,7 +1304,8 @@ def _parse_numbered(
 
     mocap_format = mocap.detect(numbered, i)
     if format in mocap.FORMAT_NAMES and mocap_format != format:
-        raise TrackingFileError(source, first_line, f"format = {format!r}: the file does not have the layout of a {mocap.FORMAT_NAMES[format]} export")
+        raise TrackingFileError(source, first_line, f"format = {format!r}: the file does not have the layout of {'an' if mocap.FORMAT_NAMES[format][0] in 'AEIOU' else 'a'} "
+                                                    f"{mocap.FORMAT_NAMES[format]} export")
     if mocap_format is not None and format in (None, mocap_format):
         return _mocap_flight(numbered, i, mocap_format, source, vertical, use, notes, opts)
 
@@ -1517,11 +1522,31 @@ def _mocap_flight(
         columns.append(_Column(k, text, None, "".join(kind.split()).lower(), mc.unit if kind == "Mean Marker Error" else None))
     table = _Table(mc.header_line, columns, rows, mc.delim)
     up = vertical
-    if up is None:
+    opts = replace(opts, obj=None, frame_rate=frame_rate, vertical_is_default=vertical is None)
+    if up is None and fmt == "trc" and opts.gravity_check:
+        up = _trc_up(source, table, mc.vertical, notes, use, opts)
+    elif up is None:
         up = mc.vertical
         notes.append(f"{mocap.FORMAT_NAMES[fmt]}'s frame taken as {up} up (pass --vertical (vertical=) if the export was set otherwise)")
-    return _build(source, fmt, table, up, None, notes, use,
-                  replace(opts, obj=None, frame_rate=frame_rate, vertical_is_default=vertical is None))
+    return _build(source, fmt, table, up, None, notes, use, opts)
+
+
+def _trc_up(source: str, table: _Table, default: str, notes: list[str], use: Sequence[str] | None, opts: _Options) -> str:
+    """The up axis of a TRC file: OpenSim's y, unless the marks fall along another axis of the
+    file (a writer that kept its lab's z up), said in the notes either way."""
+    trial = _build(source, "trc", table, default, None, list(notes), use, replace(opts, gravity_check=False))
+    level = [trial.x] + ([trial.y] if trial.y is not None else []) + [trial.z]
+    result = check_gravity(trial.t, np.column_stack(level))
+    if result.contradicts and result.best is not None:
+        i, sign = result.best
+        want = _axis_name(trial.axes[i], sign)
+        notes.append(f"up axis {want}, not OpenSim's {default}: the marks fall along {'+' + want[1:] if want.startswith('-') else '-' + want} "
+                     f"of the file (median over {result.windows} windows of free flight; the file's writer kept its own up axis); "
+                     f"pass --vertical (vertical=) to choose another")
+        return want
+    shown = f", as the marks confirm ({result.windows} windows of free flight)" if result.windows >= 2 else ""
+    notes.append(f"OpenSim TRC's frame taken as {default} up{shown} (pass --vertical (vertical=) if the file was written otherwise)")
+    return default
 
 
 _SIGNATURES = (
@@ -1669,7 +1694,7 @@ def read_flight(
     gravity_check: bool = True,
 ) -> TrackedFlight:
     """Read a tracked flight: a Tracker project (``.trk``, ``.trz``), a C3D file, a Logger Pro,
-    Tracker, motion-capture (Vicon, Motive, Qualisys) or plain CSV export, or a headerless table
+    Tracker, motion-capture (Vicon, Motive, Qualisys, OpenSim TRC) or plain CSV export, or a headerless table
     with ``columns`` (SI units out).
 
     The kind is told from the content (XML root class, zip signature, text), never from the
