@@ -11,6 +11,10 @@
 #include "spinflight/presets.hpp"
 
 #include <chrono>
+#include <memory>
+#include <new>
+#include <stdexcept>
+#include <string>
 #include <ctime>
 
 namespace py = pybind11;
@@ -161,6 +165,118 @@ struct Flight {
     }
 };
 
+// The Python object of a Flight: a plain extension type rather than a pybind11 class, since
+// every simulate() call makes one (pybind11 would also register and unregister each instance in
+// its table of C++ pointers, a good part of a short flight's cost outside the core).
+struct FlightObject {
+    PyObject_HEAD
+    Flight* flight;
+};
+
+// Sets the Python error for the C++ exception being handled, as pybind11 translates them.
+void set_python_error() {
+    try {
+        throw;
+    } catch (py::error_already_set& e) {
+        e.restore();
+    } catch (const py::builtin_exception& e) {
+        e.set_error();
+    } catch (const std::bad_alloc&) {
+        PyErr_NoMemory();
+    } catch (const std::invalid_argument& e) {
+        PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const std::exception& e) {
+        PyErr_SetString(PyExc_RuntimeError, e.what());
+    } catch (...) {
+        PyErr_SetString(PyExc_RuntimeError, "unknown C++ exception");
+    }
+}
+
+Flight* flight_of(PyObject* self) {
+    Flight* f = reinterpret_cast<FlightObject*>(self)->flight;
+    if (f == nullptr) PyErr_SetString(PyExc_TypeError, "an empty Flight (Flights are made by the core)");
+    return f;
+}
+
+void flight_dealloc(PyObject* self) {
+    PyTypeObject* type = Py_TYPE(self);
+    delete reinterpret_cast<FlightObject*>(self)->flight;  // the GIL is held: its objects go too
+    type->tp_free(self);
+    Py_DECREF(type);  // instances of a heap type hold a reference to it
+}
+
+PyObject* flight_new(PyTypeObject*, PyObject*, PyObject*) {
+    PyErr_SetString(PyExc_TypeError, "Flight objects are made by the core (fly, fly_from, fly_launch)");
+    return nullptr;
+}
+
+PyObject* flight_subscript(PyObject* self, PyObject* key) {
+    Flight* f = flight_of(self);
+    if (f == nullptr) return nullptr;
+    if (!PyUnicode_Check(key)) {
+        PyErr_SetObject(PyExc_KeyError, key);
+        return nullptr;
+    }
+    Py_ssize_t size;
+    const char* chars = PyUnicode_AsUTF8AndSize(key, &size);
+    if (chars == nullptr) return nullptr;
+    try {
+        return f->get(std::string(chars, static_cast<std::size_t>(size))).release().ptr();
+    } catch (...) {
+        set_python_error();
+        return nullptr;
+    }
+}
+
+PyObject* flight_scenario(PyObject* self, void*) {
+    Flight* f = flight_of(self);
+    if (f == nullptr) return nullptr;
+    try {
+        return py::cast(f->scenario).release().ptr();
+    } catch (...) {
+        set_python_error();
+        return nullptr;
+    }
+}
+
+PyObject* flight_landed(PyObject* self, void*) {
+    Flight* f = flight_of(self);
+    if (f == nullptr) return nullptr;
+    return PyBool_FromLong(f->result.status == Status::landed ? 1 : 0);
+}
+
+PyGetSetDef flight_getset[] = {
+    {"scenario", &flight_scenario, nullptr, "A copy of the validated scenario the flight ran.", nullptr},
+    {"landed", &flight_landed, nullptr, "True when the ball landed.", nullptr},
+    {nullptr, nullptr, nullptr, nullptr, nullptr}};
+
+PyTypeObject* flight_type = nullptr;  // made in register_flight, kept for the life of the module
+
+PyTypeObject* make_flight_type() {
+    static PyType_Slot slots[] = {
+        {Py_tp_dealloc, reinterpret_cast<void*>(&flight_dealloc)},
+        {Py_tp_new, reinterpret_cast<void*>(&flight_new)},
+        {Py_mp_subscript, reinterpret_cast<void*>(&flight_subscript)},
+        {Py_tp_getset, flight_getset},
+        {Py_tp_doc, const_cast<char*>("One flight's core result: flight[key] makes the value of the "
+                                      "result dict's key on first access (samples, events, validity, "
+                                      "counts, message).")},
+        {0, nullptr}};
+    static PyType_Spec spec = {"spinflight._core.Flight", static_cast<int>(sizeof(FlightObject)), 0,
+                               Py_TPFLAGS_DEFAULT, slots};
+    PyObject* type = PyType_FromSpec(&spec);
+    if (type == nullptr) throw py::error_already_set();
+    return reinterpret_cast<PyTypeObject*>(type);
+}
+
+// The Python object owning `flight`.
+py::object flight_object(std::unique_ptr<Flight> flight) {
+    PyObject* o = flight_type->tp_alloc(flight_type, 0);
+    if (o == nullptr) throw py::error_already_set();
+    reinterpret_cast<FlightObject*>(o)->flight = flight.release();
+    return py::reinterpret_steal<py::object>(o);
+}
+
 // The numeric parameters as a Python dict of name -> row of parameter_table(). Keyword names
 // arrive as interned strings whose hash Python has already computed, so looking one up here costs
 // less than making a std::string of it and hashing that.
@@ -285,20 +401,20 @@ py::object scenario_from(const py::object& preset_name, const py::dict& params) 
 py::object flown(std::unique_ptr<Flight> flight) {
     if (flight->result.status != Status::landed)
         return py::str(describe_end(flight->scenario, flight->result));
-    return py::cast(std::move(flight));
+    return flight_object(std::move(flight));
 }
 
 py::object fly(const Scenario& s) {
     auto flight = std::make_unique<Flight>();
     flight->scenario = s;
-    flight->result = interruptible([&](CancelToken& cancel) { return simulate(s, 0.0, {}, &cancel, false); });
+    flight->result = interruptible_flight([&](CancelToken& cancel) { return simulate(s, 0.0, {}, &cancel, false); });
     return flown(std::move(flight));
 }
 
 // Fly the Flight's own scenario, which has passed validate().
 py::object fly_validated(std::unique_ptr<Flight> flight) {
     const Scenario& s = flight->scenario;
-    flight->result = interruptible([&](CancelToken& cancel) { return simulate_validated(s, &cancel, false); });
+    flight->result = interruptible_flight([&](CancelToken& cancel) { return simulate_validated(s, &cancel, false); });
     return flown(std::move(flight));
 }
 
@@ -331,10 +447,8 @@ void stepping(FlightStepper& f, F&& steps) {
 }  // namespace
 
 void register_flight(py::module_& m) {
-    py::class_<Flight>(m, "Flight")
-        .def("__getitem__", &Flight::get, py::arg("key"))
-        .def_property_readonly("scenario", [](const Flight& f) { return f.scenario; })
-        .def_property_readonly("landed", [](const Flight& f) { return f.result.status == Status::landed; });
+    flight_type = make_flight_type();
+    m.add_object("Flight", py::reinterpret_borrow<py::object>(reinterpret_cast<PyObject*>(flight_type)));
 
     m.def("scenario_from", &scenario_from, py::arg("preset"), py::arg("params"),
           "The preset with the keyword parameters set and validated, or None when a value needs "
@@ -348,7 +462,7 @@ void register_flight(py::module_& m) {
     m.def(
         "fly_launch",
         [](const Scenario& base, py::object speed, py::object angle, py::object spin,
-           py::object azimuth, py::object height) {
+           py::object azimuth, py::object height, bool validated) {
             static const ParameterInfo* const rows[5] = {&numeric_row("speed"), &numeric_row("angle"),
                                                          &numeric_row("spin"), &numeric_row("azimuth"),
                                                          &numeric_row("height")};
@@ -375,12 +489,19 @@ void register_flight(py::module_& m) {
             set(2, spin);
             set(3, azimuth);
             set(4, height);
-            validate(s);
+            // A base that has passed validate() needs only the conditions between values checked
+            // again (each new value was checked as it was set), as in build_scenario.
+            if (validated)
+                validate_relations(s);
+            else
+                validate(s);
             return fly_validated(std::move(flight));
         },
         py::arg("scenario"), py::arg("speed") = py::none(), py::arg("angle") = py::none(),
         py::arg("spin") = py::none(), py::arg("azimuth") = py::none(), py::arg("height") = py::none(),
-        "fly() of a copy of the scenario with new launch values (range-checked).");
+        py::arg("validated") = false,
+        "fly() of a copy of the scenario with new launch values (range-checked); validated: the "
+        "scenario has passed validate() (Simulator's).");
     m.def(
         "time_simulate",
         [](const Scenario& s, std::size_t calls) {

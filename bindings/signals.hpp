@@ -7,6 +7,7 @@
 
 #include <pybind11/pybind11.h>
 
+#include <chrono>
 #include <utility>
 
 #include "spinflight/cancel.hpp"
@@ -32,6 +33,48 @@ auto interruptible(Body&& body) {
         return std::forward<Body>(body)(token);
     } catch (const Cancelled&) {
         // The GIL is held again here; the handler's exception is pending.
+        if (PyErr_Occurred()) throw pybind11::error_already_set();
+        PyErr_SetNone(PyExc_KeyboardInterrupt);
+        throw pybind11::error_already_set();
+    }
+}
+
+// interruptible() for one flight on the calling thread, which keeps the GIL for its first
+// stretch: most flights end within it, and giving the GIL up and taking it back costs as much as
+// a tenth of a short flight. The core polls the token every 64 steps (every 64 checks); the
+// first poll gives the GIL up (other Python threads then wait at most those steps, tens of
+// microseconds), and from then on the signals are checked every 50 ms, as interruptible() does.
+template <class Body>
+auto interruptible_flight(Body&& body) {
+    using clock = std::chrono::steady_clock;
+    struct Released {
+        PyThreadState* state = nullptr;
+        void take_back() {
+            if (state != nullptr) PyEval_RestoreThread(state);
+            state = nullptr;
+        }
+        ~Released() { take_back(); }  // before any exception leaves for Python
+    } released;
+    clock::time_point next_check{};
+    auto poll = [&]() -> bool {
+        const clock::time_point now = clock::now();
+        if (released.state == nullptr) {
+            released.state = PyEval_SaveThread();
+            next_check = now + std::chrono::milliseconds(50);
+            return false;
+        }
+        if (now < next_check) return false;
+        next_check = now + std::chrono::milliseconds(50);
+        PyEval_RestoreThread(released.state);
+        const bool raised = PyErr_CheckSignals() != 0;
+        released.state = PyEval_SaveThread();
+        return raised;
+    };
+    CancelToken token(CancelToken::Poll(poll), clock::duration::zero());
+    try {
+        return std::forward<Body>(body)(token);
+    } catch (const Cancelled&) {
+        released.take_back();  // the handler's exception is pending on this thread
         if (PyErr_Occurred()) throw pybind11::error_already_set();
         PyErr_SetNone(PyExc_KeyboardInterrupt);
         throw pybind11::error_already_set();

@@ -171,4 +171,5 @@ def fly_launch(
     spin: _Float | None = None,
     azimuth: _Float | None = None,
     height: _Float | None = None,
+    validated: bool = False,
 ) -> Flight | str: ...

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import inspect
 import math
 import numbers
 from dataclasses import dataclass, field
@@ -381,6 +382,7 @@ class FlightResult:
 # The thin path's calls, looked up once.
 _fly_from = _core.fly_from
 _fly_launch = _core.fly_launch
+_Flight = _core.Flight
 _new_object = object.__new__
 
 #: Units of the sample columns.
@@ -429,21 +431,8 @@ def simulate(
     """
     every_step = output_step is None and planes is None
     if every_step and (preset is None or preset.__class__ is str):
-        # The common case, kept thin: the scenario is built, validated and flown in one core call
-        # (None where a value needs the Python path, which also words the errors), and the
-        # result's values are made only when read. Given a parameter whose effect depends on the
-        # model or method (WATCHED), the core flies nothing until Python has found that it has
-        # one (else make_scenario warns).
-        raw = _fly_from(preset, params, WATCHED)
-        if raw is NotImplemented:
-            raw = _fly_from(preset, params) if _all_used(preset, params) else None
-        if raw is not None:
-            if raw.__class__ is str:
-                raise NoLandingError(raw)
-            # FlightResult(raw, None, preset) without the Python __init__ call: a landed Flight
-            # needs none of its checks.
-            result = _new_object(FlightResult)
-            result._raw, result._scenario, result.preset = raw, None, preset
+        result = _thin(preset, params)
+        if result is not None:
             return result
     scenario = make_scenario(preset, **params)
     if every_step:
@@ -459,6 +448,69 @@ def simulate(
         scenario, 0.0 if output_step is None else float(output_step), _planes(planes)
     )
     return FlightResult(raw, scenario, preset)
+
+
+
+def _thin(preset: str | None, params: dict[str, Any], raw: Any = None) -> FlightResult | None:
+    """The common case, kept thin: the scenario built, validated and flown in one core call (None
+    where a value needs the full path, which also words the errors), the result's values made
+    only when read. Given a parameter whose effect depends on the model or method (WATCHED), the
+    core flies nothing until Python has found that it has one (else make_scenario warns); the
+    full path's own keywords (_FULL_PATH) send the call there before any value is checked.
+    ``raw``: what the core's first call gave, where the caller has made it."""
+    if raw is None:
+        raw = _fly_from(preset, params, _THIN_WATCHED)
+    if raw is NotImplemented:
+        if not _FULL_PATH.isdisjoint(params) or not _all_used(preset, params):
+            return None
+        raw = _fly_from(preset, params)
+    if raw is None:
+        return None
+    if raw.__class__ is str:
+        raise NoLandingError(raw)
+    # FlightResult(raw, None, preset) without the Python __init__ call: a landed Flight needs
+    # none of its checks.
+    result = _new_object(FlightResult)
+    result._raw, result._scenario, result.preset = raw, None, preset
+    return result
+
+
+#: simulate()'s own keywords: given by name, they take the full path.
+_FULL_PATH = frozenset(("preset", "output_step", "planes"))
+#: The names the core hands back to Python before checking any value (NotImplemented).
+_THIN_WATCHED = WATCHED | _FULL_PATH
+_simulate_full = simulate
+
+
+def simulate(*args: Any, **params: Any) -> FlightResult:  # noqa: F811 - the same function, thinner
+    # Launch values by keyword and at most the preset by position go straight to the core. The
+    # signature names no parameter because Python compares each keyword's name with every named
+    # parameter's (by value, as they are not the same string objects), which costs more than the
+    # core's look-ups; inspect, help() and the docs see the full signature (__signature__).
+    if not args:
+        preset = params.pop("preset") if "preset" in params else "paper"
+        if preset is None or preset.__class__ is str:
+            # _thin(preset, params) written out: a Python call less on the common path.
+            raw = _fly_from(preset, params, _THIN_WATCHED)
+            if raw.__class__ is _Flight:
+                result = _new_object(FlightResult)
+                result._raw, result._scenario, result.preset = raw, None, preset
+                return result
+            if raw is not None:  # words for a flight that did not land, or NotImplemented
+                result = _thin(preset, params, raw)
+                if result is not None:
+                    return result
+        return _simulate_full(preset, **params)
+    if len(args) == 1 and (args[0] is None or args[0].__class__ is str):
+        result = _thin(args[0], params)
+        if result is not None:
+            return result
+    return _simulate_full(*args, **params)
+
+
+simulate.__doc__ = _simulate_full.__doc__
+simulate.__signature__ = inspect.signature(_simulate_full)  # type: ignore[attr-defined]
+simulate.__annotations__ = dict(_simulate_full.__annotations__)
 
 
 #: (preset, aero, method, names) -> whether every one of those model or method parameters has an
@@ -519,7 +571,7 @@ class Simulator:
         azimuth: float | None = None,
         height: float | None = None,
     ) -> FlightResult:
-        raw = _fly_launch(self._scenario, speed, angle, spin, azimuth, height)
+        raw = _fly_launch(self._scenario, speed, angle, spin, azimuth, height, True)  # validated
         if raw.__class__ is str:
             raise NoLandingError(raw)
         result = _new_object(FlightResult)  # as in simulate()

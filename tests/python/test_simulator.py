@@ -86,3 +86,21 @@ def test_simulator_checks_launch_values() -> None:
         sim(spin=True)
     with pytest.raises(ValueError, match="height"):
         sim(height=0.0)
+
+
+def test_simulator_errors_are_simulates() -> None:
+    # The prepared scenario has passed validate(): a call checks each new launch value and the
+    # conditions between values, with the words simulate() uses for the same values.
+    sim = Simulator(contact="surface")
+    for bad in ({"speed": -1.0}, {"angle": 91.0}, {"height": 0.01}, {"spin": math.nan}, {"azimuth": math.inf}):
+        with pytest.raises(ValueError) as prepared:
+            sim(**bad)
+        with pytest.raises(ValueError) as direct:
+            spinflight.simulate(contact="surface", **bad)
+        assert str(prepared.value) == str(direct.value), bad
+    base = spinflight.make_scenario("paper", method="rk4", step=1e-3)
+    want = spinflight.simulate(method="rk4", step=1e-3, speed=23.0, angle=8.0, spin=1800.0)
+    for checked in (True, False):
+        flight = spinflight._core.fly_launch(base, 23.0, 8.0, 1800.0, None, None, checked)
+        assert flight["landing"] == want._raw["landing"]
+        assert flight["t"].tobytes() == want.t.tobytes()

@@ -147,3 +147,84 @@ def test_simulator_results_are_the_eager_paths() -> None:
         a = sim(**shot)
         assert type(a._raw) is _core.Flight
         assert values(a) == values(eager(method="rk4", step=1e-3, spin=1500.0, **shot))
+
+
+def test_every_way_of_calling_gives_the_same_flight() -> None:
+    # simulate() takes *args and **params (cheaper keyword matching) and shows the full signature.
+    import inspect
+
+    assert list(inspect.signature(spinflight.simulate).parameters) == ["preset", "output_step", "planes", "params"]
+    shot = {"speed": 24.0, "angle": 9.0, "spin": 2100.0}
+    reference = values(eager(**shot))
+    for r in (spinflight.simulate(**shot), spinflight.simulate("paper", **shot),
+              spinflight.simulate(preset="paper", **shot)):
+        assert type(r._raw) is _core.Flight
+        assert values(r) == reference
+    bare = spinflight.simulate(None, **shot)
+    assert type(bare._raw) is _core.Flight and bare.preset is None
+    assert values(bare) == values(spinflight.simulate(None, planes=[], **shot))
+    # The full path's keywords still reach it, with their results and errors.
+    assert type(spinflight.simulate(output_step=0.05, **shot)._raw) is dict
+    assert len(spinflight.simulate(planes=[10.0], **shot).crossings) == 1
+    with pytest.raises(TypeError, match=r"simulate\(\) takes from 0 to 1 positional"):
+        spinflight.simulate("paper", "paper")
+    with pytest.raises(TypeError, match=r"simulate\(\) got multiple values for argument 'preset'"):
+        spinflight.simulate("paper", preset="paper")
+    with pytest.raises(ValueError, match="output_step"):
+        spinflight.simulate(output_step=-1.0, **shot)
+
+
+def test_the_core_flight_object() -> None:
+    r = spinflight.simulate(speed=24.0, angle=9.0, spin=2100.0)
+    flight = r._raw
+    assert flight.landed is True
+    assert flight.scenario.get("speed") == 24.0
+    assert flight["steps"] == r.steps and flight["status"] == "landed"
+    with pytest.raises(KeyError):
+        flight["no such key"]
+    with pytest.raises(KeyError):
+        flight[3]
+    with pytest.raises(TypeError, match="made by the core"):
+        _core.Flight()
+    del r, flight  # freed with the GIL held (numpy arrays made on access included)
+
+
+def test_a_long_flight_lets_other_threads_run() -> None:
+    # The thin path keeps the GIL for a flight's first steps only; a long flight gives it up, so
+    # a Python thread waiting for it runs meanwhile. The thread gives the GIL up at every turn and
+    # the switch interval is longer than the calls, so it runs only where a call lets it: never
+    # during a C call that holds the GIL throughout (sum below), nor during short flights.
+    import sys
+    import threading
+    import time
+
+    def runs_during(call) -> int:
+        count = [0]
+        stop = threading.Event()
+
+        def counter() -> None:
+            while not stop.is_set():
+                count[0] += 1
+                time.sleep(0)
+
+        interval = sys.getswitchinterval()
+        sys.setswitchinterval(5.0)
+        thread = threading.Thread(target=counter)
+        try:
+            thread.start()
+            while count[0] == 0:
+                time.sleep(0.001)
+            before = count[0]
+            call()
+            return count[0] - before
+        finally:
+            stop.set()
+            thread.join()
+            sys.setswitchinterval(interval)
+
+    assert runs_during(lambda: sum(range(2_000_000))) == 0  # the measurement can tell
+    assert runs_during(lambda: [spinflight.simulate(speed=20.0) for _ in range(20)]) == 0
+    long = []
+    assert runs_during(lambda: long.append(spinflight.simulate(speed=20.0, angle=20.0, method="rk4",
+                                                               step=4e-6))) > 0
+    assert type(long[0]._raw) is _core.Flight and long[0].steps > 100_000
