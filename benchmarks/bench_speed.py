@@ -604,6 +604,7 @@ def peer_table(quick: bool, mem: dict[str, float]) -> int:
     single: dict[str, list[float]] = {"simulate": [], "Simulator": [], "core": [], "numba": [],
                                       "numba_rk4": [], "simulate_rk4": []}
     err: dict[str, list[float]] = {"simulate": [], "numba": []}
+    edges: list[float] = []  # simulate() minus the core's simulate, per pair
     for shot, xr in zip(shots, ref_x):
         v, a, w = shot["speed"], shot["angle"], shot["spin"]
         scenario = spinflight.make_scenario(**shot)
@@ -615,9 +616,15 @@ def peer_table(quick: bool, mem: dict[str, float]) -> int:
         for f in fns.values():
             f()
         for _ in range(repeats):
-            for name, f in fns.items():
-                single[name].append(cpu_per_call(f, calls))
+            # The edge from the core's loop and the simulate() calls on either side of it (a load
+            # that drifts steadily cancels out; medians of separate rows would count any change).
+            before = cpu_per_call(fns["simulate"], calls)
             single["core"].append(_core.time_simulate(scenario, calls))
+            after = cpu_per_call(fns["simulate"], calls)
+            edges.append(0.5 * (before + after) - single["core"][-1])
+            single["simulate"] += [before, after]
+            for name in ("Simulator", "numba"):
+                single[name].append(cpu_per_call(fns[name], calls))
         err["simulate"].append(abs(spinflight.simulate(speed=v, angle=a, spin=w).landing.x - xr))
         err["numba"].append(abs(peer.fly_dop853(v, a, w, *consts, rtol, atol, max_time)[1] - xr))
     # RK4 single calls: the same 20 shots, the two taking turns (a call is ~0.2 ms).
@@ -696,12 +703,14 @@ def peer_table(quick: bool, mem: dict[str, float]) -> int:
         print(f"  {name:<{w}}  {fmt_time(ours_t):>11}  {fmt_time(peer_t):>11}  {ratio:10.2f}x  {tt:>7}  {verdict}")
     print()
     lps = landed / sb[0]
-    overhead = one["simulate"] - one["core"]
+    overhead = statistics.median(edges)
     print(f"  batch landings/s, 2 threads: {lps:,.0f} (target >= 500,000: {'met' if lps >= 500_000 else 'NOT MET'}); "
           f"1 thread {batch_n / batches['spinflight_1'][0]:,.0f}/s, speedup 1 -> 2 threads "
           f"{batches['spinflight_1'][0] / sb[0]:.2f}x")
-    print(f"  simulate() edge overhead (all but the core's simulate): {fmt_time(overhead).strip()} "
-          f"(core {fmt_time(one['core']).strip()}; target < 3 us: {'met' if overhead < 3e-6 else 'NOT MET'})")
+    print(f"  simulate() edge overhead (all but the core's simulate, median of {len(edges)} back-to-back pairs): "
+          f"{fmt_time(overhead).strip()} (core {fmt_time(one['core']).strip()}; quartiles "
+          f"{fmt_time(float(np.percentile(edges, 25))).strip()} .. {fmt_time(float(np.percentile(edges, 75))).strip()}; "
+          f"target < 3 us: {'met' if overhead < 3e-6 else 'NOT MET'})")
     print(f"  memory of a {BIG_BATCH:,}-launch batch: {mem['growth']:.1f} MB "
           f"(target <= 200 MB: {'met' if mem['growth'] <= 200 else 'NOT MET'})")
     print(f"  ns per right-hand-side evaluation (CPU time, dependent chain): planar {ns_chain:.1f} scalar, "
