@@ -194,8 +194,11 @@ def test_bad_values_name_the_property(tmp_path):
     assert mark_x in good
     with pytest.raises(TrackerProjectError, match=r"nan.trk:\d+: property 'x': 'abc' is not a number"):
         parse_tracker_project(good.replace(mark_x, mark_x.replace("1.0", "abc")).encode(), "nan.trk")
-    with pytest.raises(TrackerProjectError, match=r"'x' = nan is not a finite number"):
-        parse_tracker_project(good.replace(mark_x, mark_x.replace("1.0", "NaN")).encode(), "nan.trk")
+    with pytest.raises(TrackerProjectError, match=r"'x' = inf is not a finite number"):
+        parse_tracker_project(good.replace(mark_x, mark_x.replace("1.0", "Infinity")).encode(), "inf.trk")
+    # NaN is Java's text for a step without a position: left out of the marks, kept as unplaced
+    (track,) = parse_tracker_project(good.replace(mark_x, mark_x.replace("1.0", "NaN")).encode(), "nan.trk").tracks
+    assert track.frames.size == 0 and track.unplaced == (0,)
     with pytest.raises(TrackerProjectError, match=r"length unit 'furlong' is not known"):
         parse_tracker_project(good.replace(">m</property>", ">furlong</property>").encode(), "unit.trk")
     with pytest.raises(TrackerProjectError, match=r"clipcontrol delta_t = 0 ms"):

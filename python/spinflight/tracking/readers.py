@@ -588,8 +588,16 @@ def _select(
     group: str | None = groups[0]
     if data_set is not None or len(groups) > 1:
         group = _choose_data_set(source, table.header_line, named, data_set)
-        if group is None:  # no "Latest": the first data set with a time column
-            group = next((g for g in groups if any(_role(c) == "t" for c in table.columns if c.group == g)), groups[0])
+        if group is None:  # no "Latest": the only data set with a time column and coordinates
+            timed = [g for g in groups if any(_role(c) == "t" for c in table.columns if c.group == g)
+                     and any(_role(c) in ("x", "y", "z") for c in table.columns if c.group == g)]
+            if len(timed) > 1:
+                listed = ", ".join(repr(g) for g in timed if g is not None)
+                raise TrackingFileError(
+                    source, table.header_line,
+                    f"the table holds {len(timed)} data sets side by side ({listed}; several runs, or several tracks "
+                    "of a Tracker export), none called Latest: choose one with --data-set NAME (data_set=)")
+            group = timed[0] if timed else groups[0]
     cols = [c for c in table.columns if c.group == group]
     found: dict[str, _Column] = {}
     for c in cols:
@@ -1047,18 +1055,27 @@ def _order_in_time(
     st = t[order]
     same = np.flatnonzero(np.diff(st) == 0)
     drop = np.zeros(t.size, dtype=bool)
+    conflicts: list[list[int]] = []  # rows (in time order) of one time with different positions
     for i in same:
         a, b = order[i], order[i + 1]
         if all(arrays[k][a] == arrays[k][b] for k in coords):
             drop[b] = True
             continue
+        if conflicts and conflicts[-1][-1] == i:
+            conflicts[-1].append(i + 1)
+        else:
+            conflicts.append([i, i + 1])
+    if conflicts and len(conflicts) > MAX_CONFLICT_SHARE * t.size:
+        a, b = order[conflicts[0][0]], order[conflicts[0][1]]
         hint = (f"choose one object with --object ID (column {id_col.text!r})" if id_col is not None
                 else "several objects in one file? keep one object's rows")
         raise TrackingFileError(
             source, int(lines[max(a, b)]),
             f"two different positions at t = {t[a]:.9g} s (lines {int(lines[min(a, b)])} and {int(lines[max(a, b)])}): {hint}",
         )
-    n_drop = int(drop.sum())
+    if conflicts:
+        _resolve_conflicts(arrays, coords, order, st, conflicts, drop, lines, notes)
+    n_drop = int(drop.sum()) - sum(len(c) - 1 for c in conflicts)
     if n_drop:
         notes.append(f"{n_drop} repeated rows (same time and position) dropped, first at line {int(lines[np.flatnonzero(drop)[0]])}")
     moved = int(np.count_nonzero(order != np.arange(t.size)))
@@ -1068,6 +1085,53 @@ def _order_in_time(
             notes.append(f"{moved} rows were out of time order (first at line {first}) and were sorted")
     keep = order[~drop[order]]
     return {k: v[keep] for k, v in arrays.items()}, lines[keep]
+
+
+#: Times with two or more different positions (a second blob triangulated on the frame) are
+#: resolved from the track around them while they are at most this share of the rows; more are
+#: two objects in one file.
+MAX_CONFLICT_SHARE = 0.05
+
+
+def _resolve_conflicts(
+    arrays: dict[str, np.ndarray], coords: list[str], order: np.ndarray, st: np.ndarray, conflicts: list[list[int]],
+    drop: np.ndarray, lines: np.ndarray, notes: list[str],
+) -> None:
+    """At each time with several positions keep the one nearest the straight line between the
+    nearest single positions before and after it (the one of them when it is at an end); the
+    others are marked in ``drop`` and said in the notes."""
+    pos = np.column_stack([arrays[k] for k in coords])
+    torder = arrays["t"][order]
+    in_conflict = np.zeros(order.size, dtype=bool)
+    for group in conflicts:
+        in_conflict[group] = True
+    single = np.flatnonzero(~in_conflict & ~drop[order])  # positions in time order with one position
+    left: list[int] = []
+    for group in conflicts:
+        at = float(st[group[0]])
+        k = int(np.searchsorted(torder[single], at))
+        before = single[k - 1] if k > 0 else None
+        after = single[k] if k < single.size else None
+        if before is not None and after is not None:
+            t0, t1 = float(torder[before]), float(torder[after])
+            w = (at - t0) / (t1 - t0)
+            guess = (1 - w) * pos[order[before]] + w * pos[order[after]]
+        else:
+            guess = pos[order[before if before is not None else after]] if (before is not None or after is not None) else None
+        rows = [int(order[g]) for g in group]
+        if guess is None:
+            keep = rows[0]
+        else:
+            keep = min(rows, key=lambda r: float(np.linalg.norm(pos[r] - guess)))
+        for r in rows:
+            if r != keep:
+                drop[r] = True
+                left.append(r)
+    first = min(left, key=lambda r: int(lines[r]))
+    notes.append(f"{len(conflicts)} time{'s' if len(conflicts) > 1 else ''} with more than one position (a second object "
+                 f"on the frame; first at line {int(lines[first])}, t = {arrays['t'][first]:.9g} s): kept the one nearest "
+                 f"the track between the points around it, {len(left)} row{'s' if len(left) > 1 else ''} left out "
+                 f"(lines {', '.join(str(int(lines[r])) for r in sorted(left, key=lambda r: int(lines[r]))[:8])})")
 
 
 def _data_rows(
@@ -1409,6 +1473,8 @@ def _parse_numbered(
             unit_line = numbered[start][0]
             start += 1
     rows, _ = _data_rows(source, numbered, start, delim)
+    if delim == ",":
+        rows = _comma_decimals(source, header_cells, rows, notes)
     table = _Table(header_no, columns, rows, delim, unit_line=unit_line)
     if opts.frame_rate is None:
         for line in notes:
@@ -1417,6 +1483,59 @@ def _parse_numbered(
                 opts = replace(opts, frame_rate=rate, frame_rate_from=line[:80])
                 break
     return _build(source, fmt, table, vertical, data_set, notes, use, opts)
+
+
+#: A number as Tracker's unformatted export writes it in a locale with decimal commas
+#: (pattern ``0.000000000E0``: one integer digit), cut in two by a comma delimiter.
+_SPLIT_HEAD = re.compile(r"^[+-]?\d$")
+_SPLIT_TAIL = re.compile(r"^\d+[eE][+-]?\d+$")
+
+
+def _comma_decimals(source: str, header: list[str], rows: list[tuple[int, str]], notes: list[str]) -> list[tuple[int, str]]:
+    """Rows of a comma-separated table whose numbers hold decimal commas too (Tracker's data
+    export with the comma delimiter in a German or French locale): numbers in Tracker's
+    unformatted form (``3,333333333E-2``: one digit, a comma, the digits and an exponent) are put
+    back together, with a note; other rows with cells beyond the header are refused, since which
+    comma parts a number cannot be told."""
+    width = len(header)
+    while width and not header[width - 1].strip():
+        width -= 1
+
+    def beyond(cells: list[str]) -> bool:
+        return any(c.strip() for c in cells[width:])
+
+    first_bad = None
+    for line_no, text in rows:
+        if beyond(_cells(text, ",")):
+            first_bad = (line_no, text)
+            break
+    if first_bad is None:
+        return rows
+    repaired: list[tuple[int, str]] = []
+    for line_no, text in rows:
+        cells = _cells(text, ",")
+        out: list[str] = []
+        i = 0
+        while i < len(cells):
+            c = cells[i].strip().strip('"')
+            if _SPLIT_HEAD.match(c) and i + 1 < len(cells) and _SPLIT_TAIL.match(cells[i + 1].strip().strip('"')):
+                out.append(c + "." + cells[i + 1].strip().strip('"'))
+                i += 2
+            else:
+                out.append(cells[i])
+                i += 1
+        if beyond(out):
+            raise TrackingFileError(
+                source, line_no,
+                f"the line has {len([c for c in cells if c.strip()])} cells with values under a header of {width} columns; "
+                "if its numbers have decimal commas (a comma-separated export in a locale with decimal commas, e.g. "
+                "Tracker's Export Data with the comma delimiter), export again with the tab or semicolon delimiter; "
+                "else give every column a header",
+            )
+        repaired.append((line_no, ",".join(out)))
+    notes.append(f"commas both between cells and as decimal marks (from line {first_bad[0]}): each number in Tracker's "
+                 "unformatted form (one digit, a comma, its digits and an exponent) put back together")
+    return repaired
 
 
 def _kinovea_clock(roles: list[tuple[str, _Column]], units: list[str], t: np.ndarray, opts: _Options, notes: list[str]) -> np.ndarray:
@@ -1589,6 +1708,9 @@ def flight_from_project(
             f"so track {chosen.name!r} is in pixels; set the scale in Tracker (calibration stick, tape or points) and save again",
         )
     notes = list(project.notes)
+    if chosen.unplaced:
+        shown = ", ".join(str(n) for n in chosen.unplaced[:8]) + (" ..." if len(chosen.unplaced) > 8 else "")
+        notes.append(f"{len(chosen.unplaced)} marks of {chosen.name!r} saved without a position (NaN; frames {shown}) left out")
     dropped = chosen.frames.size - frames.size
     if dropped:
         notes.append(f"{dropped} marks of {chosen.name!r} lie on frames outside the clip's steps and are left out, as in Tracker's data table")

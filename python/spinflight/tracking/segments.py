@@ -76,9 +76,35 @@ def _slope_at(t: np.ndarray, z: np.ndarray, at: float) -> float:
 
 
 def find_segments(flight: TrackedFlight) -> Segmentation:
-    """Split ``flight`` at its bounces (see the module docstring)."""
-    t, z = flight.t, flight.z
-    n = len(flight)
+    """Split ``flight`` at its bounces (see the module docstring). Points off the track (a
+    spike, a few frames on another object: :func:`~.outliers.find_outliers`) take no part in the
+    search, so a mistracked run low in the picture is not taken for a bounce; they stay in their
+    segments (the outlier step later leaves them out)."""
+    from .outliers import find_outliers
+
+    n_all = len(flight)
+    if n_all < 9:
+        return Segmentation((Segment(1, 0, n_all, float(flight.t[0]), float(flight.t[-1])),), (), math.inf)
+    bad = np.zeros(n_all, dtype=bool)
+    bad[list(find_outliers(flight).dropped)] = True
+    index = np.flatnonzero(~bad)  # the points the search uses, as indices of the flight
+    seg = _find_segments(flight.t[index], flight.z[index])
+    if not bad.any():
+        return seg
+    t = flight.t
+    # back to the flight's own indices: a segment ends where the next one's contact point is
+    bounces = tuple((b_t, int(index[k]), a, b) for b_t, k, a, b in seg.bounces)
+    segments = []
+    start = 0
+    for number, (_, idx, _, _) in enumerate(bounces, start=1):
+        segments.append(Segment(number, start, idx, float(t[start]), float(t[max(idx - 1, start)])))
+        start = idx + 1
+    segments.append(Segment(len(segments) + 1, start, n_all, float(t[min(start, n_all - 1)]), float(t[-1])))
+    return Segmentation(tuple(segments), bounces, seg.threshold)
+
+
+def _find_segments(t: np.ndarray, z: np.ndarray) -> Segmentation:
+    n = t.size
     if n < 9:
         return Segmentation((Segment(1, 0, n, float(t[0]), float(t[-1])),), (), math.inf)
     dt = float(np.median(np.diff(t)))

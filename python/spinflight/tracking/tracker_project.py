@@ -272,6 +272,9 @@ class PointTrack:
     frames: np.ndarray
     image_x: np.ndarray
     image_y: np.ndarray
+    #: Marks saved without a position (``NaN``: a step the autotracker created but could not
+    #: place), left out of ``frames``.
+    unplaced: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -429,25 +432,34 @@ def _clip(source: str, clip: OSPObject | None, control: OSPObject | None, notes:
         count = (MAX_FRAME - start) // step + 1
         notes.append("no clip step count saved: every frame from the start frame in steps of the step size is used")
     count = min(count, (MAX_FRAME - start) // step + 1)
+    kind = video.short_class if video is not None else ""
+    if kind and not kind.startswith(("Image", "Gif")):
+        notes.append(f"frame times from the clip's frame duration ({dt_ms:.6g} ms, t = start time + (frame - start frame) "
+                     "x duration), as Tracker shows them for a video of constant frame rate; Tracker times a video of "
+                     "variable frame rate (many phones) by its own frame times, which the project does not hold")
     return ClipTiming(start, step, count, t0_ms / 1000.0, dt_ms / 1000.0)
 
 
 def _point_track(source: str, obj: OSPObject) -> PointTrack:
     data = obj.get("framedata") or {}
-    frames, xs, ys = [], [], []
+    frames, xs, ys, unplaced = [], [], [], []
     if isinstance(data, dict):
         for n in sorted(data):
             fd = data[n]
             if not isinstance(fd, OSPObject) or fd.get("x") is None or fd.get("y") is None:
                 continue
-            x, y = _number(source, fd, "x"), _number(source, fd, "y")
             if not 0 <= n <= MAX_FRAME:
                 raise TrackerProjectError(source, f"track {obj.get('name')!r} framedata [{n}]: frame number outside 0..{MAX_FRAME}", fd.line)
+            if any(isinstance(fd.get(k), float) and math.isnan(fd.get(k)) for k in ("x", "y")):
+                unplaced.append(int(n))  # Java's NaN: a step without a position
+                continue
+            x, y = _number(source, fd, "x"), _number(source, fd, "y")
             frames.append(n)
             xs.append(x)
             ys.append(y)
     return PointTrack(str(obj.get("name") or obj.short_class), obj.short_class,
-                      np.asarray(frames, dtype=int), np.asarray(xs, dtype=float), np.asarray(ys, dtype=float))
+                      np.asarray(frames, dtype=int), np.asarray(xs, dtype=float), np.asarray(ys, dtype=float),
+                      tuple(unplaced))
 
 
 def _tape(source: str, obj: OSPObject) -> TapeTrack:
