@@ -181,3 +181,18 @@ def test_trc_read_by_the_cli(tmp_path, capsys):
     assert main(["compare", str(path), "--object", "ball", f"--spin-vector={spin}"]) == 0
     out = capsys.readouterr().out
     assert "OpenSim TRC" in out
+
+
+def test_trc_zero_triplets_are_frames_where_the_marker_was_not_seen(tmp_path):
+    # some writers (as Qualisys and Cortex do) mark a marker not seen with 0 0 0
+    lines = _trc().split("\r\n")
+    zero = {70, 71}
+    for k in zero:
+        cells = lines[6 + k].split("\t")
+        cells[5:8] = ["0.000000"] * 3  # the ball's X2 Y2 Z2
+        lines[6 + k] = "\t".join(cells)
+    f = read_flight(_write(tmp_path, "s.trc", "\r\n".join(lines)), object="ball")
+    keep = np.setdiff1d(KEEP, sorted(zero))
+    np.testing.assert_allclose(np.c_[f.x, f.y, f.z], P[keep], rtol=0, atol=1e-8)
+    assert any("2 frames where the marker is at 0, 0, 0 (as some writers mark a marker not seen) left out" in n
+               for n in f.notes)

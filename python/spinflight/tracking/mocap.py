@@ -29,7 +29,8 @@ the programs write them:
   NumFrames NumMarkers Units OrigDataRate OrigDataStartFrame OrigNumFrames`` over their values,
   ``Frame#  Time  name1  <empty>  <empty>  name2 ...`` (each name over its X column), then
   ``X1 Y1 Z1 X2 ...`` and, often after a blank line, one row per frame (frame numbers and times
-  need not start at 1 and 0); a marker not seen is empty cells or NaN; Units mm or m; the
+  need not start at 1 and 0); a marker not seen is empty cells, NaN or (some writers) 0 0 0;
+  Units mm or m; the
   header's NumFrames may disagree with the rows (said in the notes). OpenSim's frame is y up,
   but many writers keep their lab's z up: the reader takes the up axis the marks show (see
   :func:`~spinflight.tracking.readers.read_flight`).
@@ -493,7 +494,7 @@ def _trc(numbered: Sequence[tuple[int, str]], start: int, obj: str | None) -> Mo
     time: tuple[int, str, str | None] = (1, names_cells[1], "s") if has_time else (0, names_cells[0], "frame")
     return MocapColumns(
         "trc", time, {a: (columns[k][a], f"{chosen} {a.upper()}{k}") for a in "xyz"}, unit, rows, data_delim,
-        names_no, frame_rate=None if has_time else rate, vertical="y", notes=notes,
+        names_no, frame_rate=None if has_time else rate, vertical="y", notes=notes, zero_is_gap=True,
     )
 
 

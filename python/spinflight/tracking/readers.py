@@ -1632,7 +1632,8 @@ def _mocap_flight(
             if not zero:
                 kept.append((line_no, text))
         if len(kept) < len(rows):
-            notes.append(f"{len(rows) - len(kept)} frames where the marker is at 0, 0, 0 (Qualisys's code for not seen) left out")
+            code = "Qualisys's code for not seen" if fmt == "qualisys" else "as some writers mark a marker not seen"
+            notes.append(f"{len(rows) - len(kept)} frames where the marker is at 0, 0, 0 ({code}) left out")
         rows = kept
     if mc.quality is not None:
         k, text = mc.quality
