@@ -164,3 +164,9 @@ def test_formatted_semicolon_export_of_two_tracks_side_by_side(tmp_path):
     assert b.data_set == "mass_B" and len(b) == 30
     np.testing.assert_allclose(b.x, np.round(X[:30] + 0.5, 4), rtol=0, atol=1e-12)
     np.testing.assert_allclose(b.z, np.round(Z[:30] - 0.3, 4), rtol=0, atol=1e-12)
+    # --track names a track of a project; for an export the tracks are its data sets
+    a = read_flight(path, track="mass_A")
+    assert a.data_set == "mass_A" and len(a) == T.size
+    assert any("--track 'mass_A' (track=) taken as the data set of that name" in n for n in a.notes)
+    with pytest.raises(TrackingFileError, match=r"no data set 'mass_C'; data sets: 'mass_A', 'mass_B'"):
+        read_flight(path, track="mass_C")

@@ -52,7 +52,8 @@ def add_tracking_options(parser: argparse.ArgumentParser) -> None:
     g = parser.add_argument_group("tracked data")
     g.add_argument("--format", choices=FORMATS, help="text table format (default: detected; Tracker projects "
                    ".trk/.trz and binary files are recognised by their content)")
-    g.add_argument("--track", metavar="NAME", help="point track of a Tracker project (needed when several have marks)")
+    g.add_argument("--track", metavar="NAME", help="point track of a Tracker project (needed when several have marks); for a Tracker "
+                        "export with tracks side by side, the track's data set")
     g.add_argument("--columns", metavar="NAMES",
                    help="names of the columns of a file without a header, in order, e.g. t,x,y,z or -,t,x,z "
                         "(- ignores a column; units as in t (ms)); with a header: which of t,x,y,z to use. "

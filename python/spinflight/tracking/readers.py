@@ -1865,13 +1865,20 @@ def read_flight(
         except TrackerProjectError as exc:
             raise TrackingFileError(exc.source, exc.line, exc.problem) from None
         return flight_from_project(project, track, vertical, gravity_check)
+    extra: list[str] = []
     if track is not None:
-        raise TrackingFileError(source, None, f"track = {track!r}: only Tracker projects (.trk, .trz) have tracks; this is a text table")
+        if data_set is not None:
+            raise TrackingFileError(source, None, f"track = {track!r} and data_set = {data_set!r}: a text table's tracks are "
+                                                  "its data sets; give one of them")
+        # a Tracker export with tracks side by side: each track's columns are a data set
+        data_set = track
+        extra.append(f"--track {track!r} (track=) taken as the data set of that name (a text table)")
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError:
         text = raw.decode("latin-1")
     text, joined = _join_residuals(source, text, limit)
+    joined = extra + joined
     return parse_flight(text, source=source, format=format, vertical=vertical, data_set=data_set, columns=columns,
                         object=object, frame_rate=frame_rate, reject=reject, gravity_check=gravity_check, _notes=joined)
 
