@@ -170,3 +170,22 @@ def test_formatted_semicolon_export_of_two_tracks_side_by_side(tmp_path):
     assert any("--track 'mass_A' (track=) taken as the data set of that name" in n for n in a.notes)
     with pytest.raises(TrackingFileError, match=r"no data set 'mass_C'; data sets: 'mass_A', 'mass_B'"):
         read_flight(path, track="mass_C")
+
+
+def test_a_stray_mark_on_a_second_track_does_not_hide_the_flight(tmp_path, capsys):
+    # a click that made "mass B" by accident: two marks, no flight; the ball's track is read, and said
+    frames = np.arange(0, 30)
+    _, x, y = _ball(frames)
+    px, py = world_to_image([KEY], frames, x, y)
+    tracks = [point_mass("mass A", frames, px, py), point_mass("mass B", [3, 9], [100.0, 120.0], [50.0, 55.0])]
+    path = tmp_path / "stray.trk"
+    write_trk(str(path), project_xml([KEY], tracks, step_count=30, delta_t_ms=DT_MS))
+    f = read_flight(path)
+    assert f.track == "mass A" and len(f) == 30
+    assert any("track 'mass A' (30 marks on the clip) read: the other tracks with marks, 'mass B' (2 marks), "
+               "have fewer than the 5 a flight needs" in n for n in f.notes)
+    # two flights: the choice stays the user's
+    tracks[1] = point_mass("mass B", frames[:12], px[:12] + 30, py[:12])
+    write_trk(str(path), project_xml([KEY], tracks, step_count=30, delta_t_ms=DT_MS))
+    with pytest.raises(TrackingFileError, match="2 point tracks have marks: 'mass A', 'mass B'; choose one with --track"):
+        read_flight(path)

@@ -1694,6 +1694,18 @@ def flight_from_project(
     data table), times from the clip, converted to SI."""
     if vertical not in (None, "y"):
         raise TrackingFileError(project.source, None, f"vertical = {vertical!r}: a Tracker project is two-dimensional with y up")
+    picked_note = None
+    if track is None:
+        # several tracks with marks, but one of them alone a flight: the others are stray clicks
+        marked = [tr for tr in project.tracks if tr.frames.size]
+        on_clip = {tr.name: int(np.count_nonzero(project.clip.includes(tr.frames))) for tr in marked}
+        enough = [tr for tr in marked if on_clip[tr.name] >= MIN_POINTS]
+        if len(marked) > 1 and len(enough) == 1:
+            track = enough[0].name
+            others = ", ".join(f"{tr.name!r} ({on_clip[tr.name]} mark{'s' if on_clip[tr.name] != 1 else ''})"
+                               for tr in marked if tr is not enough[0])
+            picked_note = (f"track {track!r} ({on_clip[track]} marks on the clip) read: the other tracks with marks, "
+                           f"{others}, have fewer than the {MIN_POINTS} a flight needs (--track NAME chooses)")
     try:
         chosen = project.track(track)
     except TrackerProjectError as exc:
@@ -1708,7 +1720,7 @@ def flight_from_project(
             f"the project's scale is Tracker's default of 1 pixel per {project.length_unit}: it was never calibrated, "
             f"so track {chosen.name!r} is in pixels; set the scale in Tracker (calibration stick, tape or points) and save again",
         )
-    notes = list(project.notes)
+    notes = list(project.notes) + ([picked_note] if picked_note else [])
     if chosen.unplaced:
         shown = ", ".join(str(n) for n in chosen.unplaced[:8]) + (" ..." if len(chosen.unplaced) > 8 else "")
         notes.append(f"{len(chosen.unplaced)} marks of {chosen.name!r} saved without a position (NaN; frames {shown}) left out")
