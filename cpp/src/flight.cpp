@@ -379,6 +379,16 @@ void FlightStepper::locate_events(double t1, const State& y1, const State& f0) {
         if (!may_hold_event(rule, e)) return 0;
         return crossings_in(monotone_pieces(e, g, dg), rule, g, roots);
     };
+    // The same for g = component i - level: on DOP853's dense output by Newton's method on the
+    // polynomial (dense_root), with the other methods by Brent's method on g.
+    const bool polynomial = scenario_.method == Method::adaptive;
+    auto find_component = [&](Crossing rule, const EventEnds& e, int i, double level, const auto& g,
+                              const auto& dg) {
+        if (!polynomial) return find(rule, e, g, dg);
+        if (!may_hold_event(rule, e)) return 0;
+        auto root = [&](double a, double b, double ga, double gb) { return dense_root(i, level, a, b, ga, gb); };
+        return crossings_in_with(monotone_pieces(e, g, dg), rule, root, roots);
+    };
 
     // Ground contact: g = z - contact height, g' = vz. The first contact ends the flight, even one
     // where the ball only grazes the ground between the ends of the step.
@@ -387,7 +397,7 @@ void FlightStepper::locate_events(double t1, const State& y1, const State& f0) {
         const EventEnds e{t0, t1, y0[2] - ground_, y1[2] - ground_, y0[5], y1[5]};
         auto g = [&](double t) { return component_at(t, 2) - ground_; };
         auto dg = [&](double t) { return component_at(t, 5); };
-        if (find(Crossing::falling, e, g, dg) > 0) {
+        if (find_component(Crossing::falling, e, 2, ground_, g, dg) > 0) {
             t_end = roots[0].t;
             State yl = at(t_end);
             yl[2] = ground_;  // the root is exact to rounding; state the contact height exactly
@@ -400,7 +410,7 @@ void FlightStepper::locate_events(double t1, const State& y1, const State& f0) {
         const EventEnds e{t0, t1, y0[5], y1[5], f0[5], f1[5]};
         auto g = [&](double t) { return component_at(t, 5); };
         auto dg = [&](double t) { return f_at(t, at(t))[5]; };
-        const int n = find(Crossing::falling, e, g, dg);
+        const int n = find_component(Crossing::falling, e, 5, 0.0, g, dg);
         for (int k = 0; k < n; ++k) {
             // vz from + to -: a launch with vz = 0 that only falls from there never rose.
             if (roots[k].t == t0 && e.g0 <= 0.0) continue;
@@ -414,7 +424,7 @@ void FlightStepper::locate_events(double t1, const State& y1, const State& f0) {
         const EventEnds e{t0, t1, y0[0] - net_x, y1[0] - net_x, y0[3], y1[3]};
         auto g = [&](double t) { return component_at(t, 0) - net_x; };
         auto dg = [&](double t) { return component_at(t, 3); };
-        if (find(Crossing::rising, e, g, dg) > 0 && roots[0].t <= t_end)
+        if (find_component(Crossing::rising, e, 0, net_x, g, dg) > 0 && roots[0].t <= t_end)
             st_.net = {true, roots[0].t, at(roots[0].t)};
     }
     // User planes: every passage, either way; g = n . (r - p), g' = n . v.
@@ -437,6 +447,20 @@ void FlightStepper::locate_events(double t1, const State& y1, const State& f0) {
         st_.t = t_end;
         st_.y = st_.landing.y;
     }
+}
+
+double FlightStepper::dense_root(int i, double level, double a, double b, double ga, double gb) const {
+    // As brent_root: an end where g is zero is the root.
+    if (ga == 0.0) return a;
+    if (gb == 0.0) return b;
+    ensure_dense853();
+    const double t0 = st_.t_prev, h = st_.h_last;
+    // Brent's tolerance, 2 eps |t|, in units of the step.
+    constexpr double eps = std::numeric_limits<double>::epsilon();
+    const double tol = 2.0 * eps * std::max(std::abs(a), std::abs(b)) / h;
+    auto at = [&](double theta, double& slope) { return dense853_.component_slope(theta, i, slope); };
+    const double theta = newton_bracketed(at, level, (a - t0) / h, (b - t0) / h, ga, gb, tol);
+    return std::clamp(t0 + theta * h, a, b);
 }
 
 double FlightStepper::spin_parameter_at(double t, double u) const {

@@ -482,4 +482,126 @@ TEST_CASE("DOP853 steps accepted without their stages: the stepper redoes them, 
     }
 }
 
+TEST_CASE("dense output slope: d/dtheta of the DOP853 interpolant against its expanded polynomial") {
+    // Coefficients with no structure; the nested form expanded by hand in long double:
+    // P = y0 + th (c0 + s (c1 + th (c2 + s (c3 + th (c4 + s (c5 + th c6)))))), s = 1 - th.
+    Dop853Dense d;
+    d.y0 = State::Constant(0.3);
+    const double c[7] = {1.25, -0.75, 2.5, -3.0, 0.625, 4.0, -1.5};
+    for (int r = 0; r < 7; ++r) d.coef[r] = State::Constant(c[r]);
+    auto p = [&](long double th) {
+        const long double s = 1.0L - th;
+        long double v = c[6];
+        v = c[5] + th * v;
+        v = c[4] + s * v;
+        v = c[3] + th * v;
+        v = c[2] + s * v;
+        v = c[1] + th * v;
+        v = c[0] + s * v;
+        return 0.3L + th * v;
+    };
+    for (double th : {0.0, 0.1, 0.37, 0.5, 0.81, 1.0}) {
+        double slope;
+        const double value = d.component_slope(th, 2, slope);
+        CHECK(value == d.component(th, 2));  // the same operations, the same bits
+        // Central difference of the long-double polynomial (a degree-7 polynomial: step 1e-4
+        // leaves a truncation error of order 1e-8 times its third derivative).
+        const long double k = 1e-5L;
+        const double fd = static_cast<double>((p(th + k) - p(th - k)) / (2.0L * k));
+        CHECK_CLOSE(slope, fd, 1e-8 * (1.0 + std::abs(fd)));
+    }
+}
+
+TEST_CASE("Newton root on a polynomial: closed-form roots, a root at the bracket end, a double root") {
+    constexpr double eps = std::numeric_limits<double>::epsilon();
+    int evaluations = 0;
+    // (x - r)(x + 2)(x^2 + 1) on [0, 1]: one simple root r.
+    for (double r : {1e-3, 0.25, 0.5, 0.7071067811865476, 0.999}) {
+        auto at = [&](double x, double& slope) {
+            ++evaluations;
+            const double q = (x + 2.0) * (x * x + 1.0);
+            slope = q + (x - r) * ((x * x + 1.0) + (x + 2.0) * 2.0 * x);
+            return (x - r) * q;
+        };
+        double s0, s1;
+        const double g0 = at(0.0, s0), g1 = at(1.0, s1);
+        evaluations = 0;
+        const double x = newton_bracketed(at, 0.0, 0.0, 1.0, g0, g1, 2.0 * eps);
+        CHECK(std::abs(x - r) <= 4.0 * eps * r);
+        CHECK(evaluations <= 8);
+    }
+    // A level: x^3 = 0.3 on [0, 2].
+    {
+        auto at = [](double x, double& slope) {
+            slope = 3.0 * x * x;
+            return x * x * x;
+        };
+        const double x = newton_bracketed(at, 0.3, 0.0, 2.0, -0.3, 7.7, 4.0 * eps);
+        CHECK_CLOSE(x, std::cbrt(0.3), 4.0 * eps);
+    }
+    // The root at the upper end of the bracket, its end value rounding-level negative: the
+    // search ends there, not by bisection towards it.
+    {
+        evaluations = 0;
+        auto at = [&](double x, double& slope) {
+            ++evaluations;
+            slope = -1.0 - 2.0 * x;
+            return 0.75 - x - x * x;  // root 0.5
+        };
+        const double x = newton_bracketed(at, 0.0, 0.0, 0.5, 0.75, -1e-17, 2.0 * eps);
+        CHECK_CLOSE(x, 0.5, 4.0 * eps);
+        CHECK(evaluations <= 8);
+    }
+    // A double root (a tangency): (x - 0.4)^2 - 1e-12, roots 0.4 +- 1e-6, on [0, 0.4]: linear
+    // convergence towards a near-double root still ends at the root to the tolerance.
+    {
+        auto at = [](double x, double& slope) {
+            slope = 2.0 * (x - 0.4);
+            return (x - 0.4) * (x - 0.4) - 1e-12;
+        };
+        const double x = newton_bracketed(at, 0.0, 0.0, 0.4, 0.16 - 1e-12, -1e-12, 2.0 * eps);
+        CHECK_CLOSE(x, 0.4 - 1e-6, 1e-15);
+    }
+}
+
+TEST_CASE("DOP853 event roots on the dense output are roots of the interpolant the stepper keeps") {
+    // Drag and Magnus flights: at each event the stepper's own interpolant of the step that holds
+    // it, evaluated at the located time, is at the event level to rounding.
+    int checked = 0;
+    for (double spin : {-3000.0, 0.0, 2500.0}) {
+        for (double angle : {2.0, 9.0, 17.0}) {
+            Scenario s;
+            s.speed = 24.0;
+            s.angle = angle;
+            s.spin = spin;
+            FlightStepper fs(s);
+            while (!fs.finished()) {
+                const bool had_apex = fs.state().apex.found, had_net = fs.state().net.found;
+                fs.step();
+                const StepperState& st = fs.state();
+                if (!had_apex && st.apex.found && st.apex.t < st.t) {
+                    CHECK(st.apex.t >= st.t_prev);
+                    CHECK(std::abs(fs.component_at(st.apex.t, 5)) <= 1e-14);
+                    ++checked;
+                }
+                if (!had_net && st.net.found && st.net.t < st.t) {
+                    CHECK(st.net.t >= st.t_prev);
+                    CHECK(std::abs(fs.component_at(st.net.t, 0) - s.net_x) <= 1e-14);
+                    ++checked;
+                }
+                if (st.status == Status::landed) {
+                    // The step ends at the contact; just before it, z - ground = -vz delta to
+                    // O(delta^2): a contact time off by dt would show as vz dt.
+                    const double delta = 1e-9, t = st.landing.t - delta;
+                    CHECK(t > st.t_prev);
+                    const double z = fs.component_at(t, 2) - fs.ground_height();
+                    CHECK(std::abs(z + st.landing.y[5] * delta) <= 1e-14);
+                    ++checked;
+                }
+            }
+        }
+    }
+    CHECK(checked >= 25);
+}
+
 TEST_MAIN()

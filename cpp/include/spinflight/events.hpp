@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 #include "spinflight/root_finding.hpp"
 
@@ -141,16 +142,97 @@ struct EventRoot {
 };
 
 // The crossings inside the step under `rule`, in time order, written to out (at most three);
-// returns their number. Each is a root of g located by Brent's method on its monotone piece.
-template <class G>
-int crossings_in(const MonotonePieces& p, Crossing rule, const G& g, EventRoot out[3]) {
+// returns their number. Each is a root of g on its monotone piece [a, b], located by
+// root(a, b, g(a), g(b)).
+template <class Root>
+int crossings_in_with(const MonotonePieces& p, Crossing rule, const Root& root, EventRoot out[3]) {
     int n = 0;
     for (int k = 0; k < p.count; ++k) {
         const double ga = p.g[k], gb = p.g[k + 1];
-        if (crosses(rule, ga, gb))
-            out[n++] = {brent_root(g, p.t[k], p.t[k + 1], ga, gb), ga < 0.0 || gb > 0.0 ? 1 : -1};
+        if (crosses(rule, ga, gb)) out[n++] = {root(p.t[k], p.t[k + 1], ga, gb), ga < 0.0 || gb > 0.0 ? 1 : -1};
     }
     return n;
+}
+
+// The same with each root located by Brent's method on g.
+template <class G>
+int crossings_in(const MonotonePieces& p, Crossing rule, const G& g, EventRoot out[3]) {
+    return crossings_in_with(
+        p, rule, [&](double a, double b, double ga, double gb) { return brent_root(g, a, b, ga, gb); }, out);
+}
+
+// Root of a polynomial P - level on [lo, hi] in its variable theta, where P(lo) - level = g_lo and
+// P(hi) - level = g_hi differ in sign (neither zero). `at(theta, slope)` returns P(theta) and sets
+// slope = P'(theta). Newton's method from the secant point, kept inside the shrinking bracket:
+// a step a little past an end is mirrored back inside, and where a step would leave the bracket
+// by more, the secant of the bracket is taken, or its midpoint when the secant came last. It
+// stops when a step is no longer than `tol`, or when the next one would be (the convergence
+// measured on the last two Newton steps): on a monotone piece the convergence is quadratic, so
+// the root is then exact to about the tolerance; at a double root (a tangency at the end of a
+// piece) it is linear, with the error below the last step.
+template <class At>
+double newton_bracketed(const At& at, double level, double lo, double hi, double g_lo, double g_hi,
+                        double tol, int max_iterations = 100) {
+    auto secant = [&]() { return lo + (hi - lo) * (g_lo / (g_lo - g_hi)); };
+    double x = secant();
+    if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
+    const bool lo_negative = g_lo < 0.0;
+    double last = std::numeric_limits<double>::infinity();
+    bool fell_back = false;
+    for (int i = 0; i < max_iterations; ++i) {
+        double slope;
+        const double g = at(x, slope) - level;
+        if (g == 0.0) return x;
+        if ((g < 0.0) == lo_negative) {
+            lo = x;
+            g_lo = g;
+        } else {
+            hi = x;
+            g_hi = g;
+        }
+        const double d = g / slope;
+        double next = x - d;
+        if (std::abs(d) <= tol) return next > lo && next < hi ? next : x;  // converged
+        // A Newton step past an end of the bracket by no more than the tolerance: that end.
+        if (next >= hi && next - hi <= tol) return hi;
+        if (next <= lo && lo - next <= tol) return lo;
+        // A step past an end by less than half the bracket: the root is near that end (an end
+        // value that differs from the polynomial by rounding, or a curve Newton overshoots from
+        // one side); as far inside the end as the step went past it.
+        bool mirrored = false;
+        if (next >= hi && next - hi < 0.5 * (hi - lo)) {
+            next = hi - (next - hi);
+            mirrored = true;
+        } else if (next <= lo && lo - next < 0.5 * (hi - lo)) {
+            next = lo + (lo - next);
+            mirrored = true;
+        }
+        const bool inside = next > lo && next < hi;  // false also for a zero or NaN slope
+        if (!inside) {
+            next = fell_back ? 0.5 * (lo + hi) : secant();
+            if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+            fell_back = !fell_back;
+        } else {
+            fell_back = false;
+        }
+        const bool newton = inside && !mirrored;
+        if (!newton) last = std::numeric_limits<double>::infinity();  // convergence measured anew
+        const double step = std::abs(next - x);
+        x = next;
+        // Done: a step within the tolerance, a bracket that narrow, or tiny Newton steps that no
+        // longer shrink (they have come down to the rounding of P).
+        if (step <= tol || !(hi - lo > tol)) return x;
+        if (newton) {
+            if (step >= last && step < 1e-9) return x;
+            // Quadratic convergence, its constant c measured by the last two Newton steps: the
+            // error after this step is about c step^2; done when well below the tolerance. (Where
+            // the convergence is only linear, the estimate is a quarter of the error, so the
+            // margin of 16 also stops there only within the tolerance.)
+            if (last < 1.0 && 16.0 * (step / (last * last)) * step * step <= tol) return x;
+            last = step;
+        }
+    }
+    return x;
 }
 
 }  // namespace spinflight

@@ -212,6 +212,9 @@ private:
     void finish_step(double t1, const State& y1, const State& f0);
     void ensure_dense853() const;
     void locate_events(double t1, const State& y1, const State& f0);
+    // Root in [a, b] of component i of the DOP853 dense output minus `level`, where its values
+    // at a and b are ga and gb (of opposite signs, or one of them zero).
+    double dense_root(int i, double level, double a, double b, double ga, double gb) const;
     void update_validity(double t0, const State& y0, const State& f0, double t1, const State& y1);
     void prepare_dense();
 

@@ -290,6 +290,26 @@ struct Dop853Dense {
         v = coef[0][i] + s * v;
         return y0[i] + theta * v;
     }
+    // component(theta, i), the same operations and bits, with its derivative d/dtheta beside it
+    // (the product rule through the same nesting): Newton steps for event roots.
+    double component_slope(double theta, int i, double& slope) const {
+        const double s = 1.0 - theta;
+        double v = coef[6][i], dv = 0.0;
+        dv = v + theta * dv;
+        v = coef[5][i] + theta * v;
+        dv = s * dv - v;
+        v = coef[4][i] + s * v;
+        dv = v + theta * dv;
+        v = coef[3][i] + theta * v;
+        dv = s * dv - v;
+        v = coef[2][i] + s * v;
+        dv = v + theta * dv;
+        v = coef[1][i] + theta * v;
+        dv = s * dv - v;
+        v = coef[0][i] + s * v;
+        slope = v + theta * dv;
+        return y0[i] + theta * v;
+    }
 };
 
 template <class F>
