@@ -602,7 +602,7 @@ def peer_table(quick: bool, mem: dict[str, float]) -> int:
     calls = 300 if quick else 1000
     sim = spinflight.Simulator()
     single: dict[str, list[float]] = {"simulate": [], "Simulator": [], "core": [], "numba": [],
-                                      "numba_rk4": [], "simulate_rk4": []}
+                                      "numba_rk4": [], "simulate_rk4": [], "simulate_x": []}
     err: dict[str, list[float]] = {"simulate": [], "numba": []}
     edges: list[float] = []  # simulate() minus the core's simulate, per pair
     for shot, xr in zip(shots, ref_x):
@@ -612,6 +612,8 @@ def peer_table(quick: bool, mem: dict[str, float]) -> int:
             "simulate": lambda: spinflight.simulate(speed=v, angle=a, spin=w),
             "Simulator": lambda: sim(speed=v, angle=a, spin=w),
             "numba": lambda: peer.fly_dop853(v, a, w, *consts, rtol, atol, max_time),
+            # What a loop reading the landing point pays (the peer's call returns it).
+            "simulate_x": lambda: spinflight.simulate(speed=v, angle=a, spin=w).landing.x,
         }
         for f in fns.values():
             f()
@@ -623,7 +625,7 @@ def peer_table(quick: bool, mem: dict[str, float]) -> int:
             after = cpu_per_call(fns["simulate"], calls)
             edges.append(0.5 * (before + after) - single["core"][-1])
             single["simulate"] += [before, after]
-            for name in ("Simulator", "numba"):
+            for name in ("Simulator", "numba", "simulate_x"):
                 single[name].append(cpu_per_call(fns[name], calls))
         err["simulate"].append(abs(spinflight.simulate(speed=v, angle=a, spin=w).landing.x - xr))
         err["numba"].append(abs(peer.fly_dop853(v, a, w, *consts, rtol, atol, max_time)[1] - xr))
@@ -687,6 +689,7 @@ def peer_table(quick: bool, mem: dict[str, float]) -> int:
     rows = [
         ("one default simulate()", one["simulate"], one["numba"], 1.0),
         ("one Simulator call (prepared scenario)", one["Simulator"], one["numba"], None),
+        ("one simulate(), its landing x read", one["simulate_x"], one["numba"], None),
         ("batch of random shots, 2 threads, per flight", sb[0] / batch_n, nb[0] / batch_n, 3.0),
         ("  the same from CPU time", sb[1] / batch_n, nb[1] / batch_n, None),
         ("RK4 h = 1e-3 batch, 2 threads, per flight", sr[0] / rk4_n, nr[0] / rk4_n, 3.0),

@@ -54,7 +54,7 @@ class Event:
     @classmethod
     def from_core(cls, raw: tuple[float, ...] | None) -> Event | None:
         """From the core's (t, x, y, z, vx, vy, vz) tuple; None stays None."""
-        return None if raw is None else cls(*raw)
+        return None if raw is None else _event(cls, raw)
 
     def to_dict(self) -> dict[str, float]:
         return {
@@ -91,6 +91,32 @@ class PlaneCrossing(Event):
 
     def to_dict(self) -> dict[str, float]:
         return {"plane": self.plane, "direction": self.direction, **super().to_dict()}
+
+
+
+def _event(cls: type, raw: tuple[float, ...], **extra: Any) -> Any:
+    """``cls(*raw, **extra)`` for Event and its subclasses, with the fields put in place at once:
+    a frozen dataclass's __init__ sets each field through object.__setattr__, which made up most
+    of the cost of reading a result's landing point. The same object (fields, equality, hash,
+    repr, pickling, dataclasses.replace)."""
+    event = _new_object(cls)
+    fields = event.__dict__
+    fields["t"], fields["x"], fields["y"], fields["z"], fields["vx"], fields["vy"], fields["vz"] = raw
+    if extra:
+        fields.update(extra)
+    return event
+
+
+class _cached(functools.cached_property):  # type: ignore[type-arg]
+    """functools.cached_property without the lock Python < 3.12 takes on every first access (a
+    good part of reading one value of a result): the value is computed and put in the
+    instance's __dict__, where later reads find it first, as cached_property does from 3.12."""
+
+    def __get__(self, instance: Any, owner: Any = None) -> Any:
+        if instance is None:
+            return self
+        value = instance.__dict__[self.attrname] = self.func(instance)
+        return value
 
 
 def _planes(planes: Any) -> list[tuple[tuple[float, ...], tuple[float, ...]]]:
@@ -219,17 +245,17 @@ class FlightResult:
             f"steps={self.steps}, method={self.method!r})"
         )
 
-    @functools.cached_property
+    @_cached
     def t(self) -> np.ndarray:
         """(n,) s"""
         return self._raw["t"]
 
-    @functools.cached_property
+    @_cached
     def position(self) -> np.ndarray:
         """(n, 3) m"""
         return np.ascontiguousarray(self._raw["y"][:, :3])
 
-    @functools.cached_property
+    @_cached
     def velocity(self) -> np.ndarray:
         """(n, 3) m/s"""
         return np.ascontiguousarray(self._raw["y"][:, 3:])
@@ -244,27 +270,28 @@ class FlightResult:
         """(n,) C_L at each sample."""
         return self._raw["cl"]
 
-    @functools.cached_property
+    @_cached
     def landing(self) -> Event:
-        return Event(*self._raw["landing"])
+        return _event(Event, self._raw["landing"])
 
-    @functools.cached_property
+    @_cached
     def apex(self) -> Event | None:
-        return Event.from_core(self._raw["apex"])
+        raw = self._raw["apex"]
+        return None if raw is None else _event(Event, raw)
 
-    @functools.cached_property
+    @_cached
     def net(self) -> NetCrossing | None:
         raw = self._raw["net"]
-        return None if raw is None else NetCrossing(*raw, clearance=float(self._raw["net_clearance"]))
+        return None if raw is None else _event(NetCrossing, raw, clearance=float(self._raw["net_clearance"]))
 
-    @functools.cached_property
+    @_cached
     def crossings(self) -> list[PlaneCrossing]:
         """Located crossings of the ``planes`` given to :func:`simulate`, in time order."""
         return [
-            PlaneCrossing(*c[1:8], plane=int(c[0]), direction=int(c[8])) for c in self._raw["crossings"]
+            _event(PlaneCrossing, c[1:8], plane=int(c[0]), direction=int(c[8])) for c in self._raw["crossings"]
         ]
 
-    @functools.cached_property
+    @_cached
     def validity(self) -> Validity:
         return Validity(**self._raw["validity"])
 
@@ -276,15 +303,15 @@ class FlightResult:
     def rhs_evaluations(self) -> int:
         return int(self._raw["rhs_evaluations"])
 
-    @functools.cached_property
+    @_cached
     def method(self) -> str:
         return self.scenario.get_choice("method")
 
-    @functools.cached_property
+    @_cached
     def step(self) -> float:
         return self.scenario.get("step")
 
-    @functools.cached_property
+    @_cached
     def parameters(self) -> dict[str, Any]:
         """Every resolved parameter by name; ``simulate(**result.parameters)`` repeats the run."""
         return scenario_parameters(self.scenario)

@@ -228,3 +228,39 @@ def test_a_long_flight_lets_other_threads_run() -> None:
     assert runs_during(lambda: long.append(spinflight.simulate(speed=20.0, angle=20.0, method="rk4",
                                                                step=4e-6))) > 0
     assert type(long[0]._raw) is _core.Flight and long[0].steps > 100_000
+
+
+def test_events_are_the_dataclasses_they_were() -> None:
+    # Events are put together without their frozen __init__ (seven object.__setattr__ calls): the
+    # same objects as the dataclass constructor makes, field by field, equal, hashed, pickled and
+    # replaced alike; cached values are computed once, as cached_property did.
+    import dataclasses
+    import pickle
+
+    from spinflight.simulation import Event, NetCrossing, PlaneCrossing
+
+    r = spinflight.simulate(speed=26.0, angle=10.0, spin=2800.0, planes=[5.0, 10.0])
+    q = spinflight.simulate(speed=26.0, angle=10.0, spin=2800.0)
+    raw = r._raw
+    made = {
+        "landing": Event(*raw["landing"]),
+        "apex": Event(*raw["apex"]),
+        "net": NetCrossing(*raw["net"], clearance=float(raw["net_clearance"])),
+    }
+    for name, want in made.items():
+        for result in (r, q):
+            got = getattr(result, name)
+            assert type(got) is type(want) and got == want and hash(got) == hash(want)
+            assert repr(got) == repr(want) and vars(got) == vars(want)
+            assert dataclasses.astuple(got) == dataclasses.astuple(want)
+            assert pickle.loads(pickle.dumps(got)) == want
+            assert dataclasses.replace(got, t=1.0) == dataclasses.replace(want, t=1.0)
+            with pytest.raises(dataclasses.FrozenInstanceError):
+                got.x = 0.0
+            assert getattr(result, name) is got  # cached
+    crossings = [PlaneCrossing(*c[1:8], plane=int(c[0]), direction=int(c[8])) for c in raw["crossings"]]
+    assert len(crossings) == 2 and r.crossings == crossings
+    assert [vars(c) for c in r.crossings] == [vars(c) for c in crossings]
+    assert r.landing.speed == math.sqrt(r.landing.vx**2 + r.landing.vy**2 + r.landing.vz**2)
+    assert Event.from_core(raw["landing"]) == made["landing"] and Event.from_core(None) is None
+    assert r.t is r.t and r.parameters is r.parameters  # computed once
