@@ -197,6 +197,10 @@ def _base(preset: str | None) -> tuple[_core.Scenario, dict[str, Any]]:
         bundle = load_bundle(preset)
         scenario, _ = _base(bundle.get("preset", "paper"))
         return scenario, bundle
+    if not isinstance(preset, str):
+        names = ", ".join(name for name, _ in _core.presets())
+        raise ValueError(f"preset = {preset!r} is not allowed: preset must be one of {names}, a bundle "
+                         "file (.toml) or None")
     return _core.Scenario.preset(preset), {}
 
 

@@ -297,3 +297,13 @@ def test_validity_constant_model_has_no_range() -> None:
     assert v.speed_range is None and v.spin_range is None
     d = v.to_dict()
     assert d["speed_range"] is None and d["spin_range"] is None
+
+
+@pytest.mark.parametrize("preset", [3, 2.5, ["paper"], b"paper"])
+def test_a_preset_that_is_not_a_name_is_refused_in_words(preset) -> None:
+    names = ", ".join(spinflight.presets())
+    for call in (lambda: spinflight.simulate(preset, speed=20.0), lambda: spinflight.Simulator(preset),
+                 lambda: spinflight.simulate_batch(preset, speed=[20.0, 21.0])):
+        with pytest.raises(ValueError, match="preset = .* is not allowed") as e:
+            call()
+        assert names in str(e.value) and "bundle file" in str(e.value)
