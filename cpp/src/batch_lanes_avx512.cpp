@@ -130,15 +130,60 @@ struct Avx8 {
     }
 };
 
+// Two packs of eight side by side: sixteen flights per engine. Each of the right-hand side's
+// long dependent chains (two square roots, the power, the divisions) then runs beside an
+// independent one, where a single pack leaves the core waiting on each result. Every lane still
+// rounds as the scalar code: the same operations on each half.
+struct Avx16 {
+    static constexpr int width = 16;
+    static constexpr bool inline_rhs = true;  // lane_engine.hpp
+    Avx8 a, b;
+
+    struct Mask {
+        Avx8::Mask a, b;
+    };
+
+    SF_AVX512 static Avx16 broadcast(double x) {
+        const Avx8 v = Avx8::broadcast(x);
+        return {v, v};
+    }
+    SF_AVX512 static Avx16 load(const double* p) { return {Avx8::load(p), Avx8::load(p + 8)}; }
+    SF_AVX512 void store(double* p) const {
+        a.store(p);
+        b.store(p + 8);
+    }
+
+    SF_AVX512 friend Avx16 operator+(Avx16 x, Avx16 y) { return {x.a + y.a, x.b + y.b}; }
+    SF_AVX512 friend Avx16 operator-(Avx16 x, Avx16 y) { return {x.a - y.a, x.b - y.b}; }
+    SF_AVX512 friend Avx16 operator*(Avx16 x, Avx16 y) { return {x.a * y.a, x.b * y.b}; }
+    SF_AVX512 friend Avx16 operator/(Avx16 x, Avx16 y) { return {x.a / y.a, x.b / y.b}; }
+    SF_AVX512 friend Avx16 sqrt(Avx16 x) { return {sqrt(x.a), sqrt(x.b)}; }
+    SF_AVX512 friend Avx16 abs(Avx16 x) { return {abs(x.a), abs(x.b)}; }
+    SF_AVX512 friend Avx16 max(Avx16 x, Avx16 y) { return {max(x.a, y.a), max(x.b, y.b)}; }
+    SF_AVX512 friend Mask operator>(Avx16 x, Avx16 y) { return {x.a > y.a, x.b > y.b}; }
+    SF_AVX512 friend Mask operator<(Avx16 x, Avx16 y) { return {x.a < y.a, x.b < y.b}; }
+    SF_AVX512 friend Mask operator<=(Avx16 x, Avx16 y) { return {x.a <= y.a, x.b <= y.b}; }
+    SF_AVX512 friend Mask operator>=(Avx16 x, Avx16 y) { return {x.a >= y.a, x.b >= y.b}; }
+    SF_AVX512 friend Mask operator!=(Avx16 x, Avx16 y) { return {x.a != y.a, x.b != y.b}; }
+    SF_AVX512 friend Mask operator&(Mask x, Mask y) { return {x.a & y.a, x.b & y.b}; }
+    SF_AVX512 friend Mask operator|(Mask x, Mask y) { return {x.a | y.a, x.b | y.b}; }
+    SF_AVX512 friend Mask operator^(Mask x, Mask y) { return {x.a ^ y.a, x.b ^ y.b}; }
+    SF_AVX512 friend int bits(Mask m) { return bits(m.a) | (bits(m.b) << 8); }
+    SF_AVX512 friend Avx16 select(Mask m, Avx16 x, Avx16 y) { return {select(m.a, x.a, y.a), select(m.b, x.b, y.b)}; }
+    SF_AVX512 friend Avx16 pow_minus_two_fifths(Avx16 x) {
+        return {pow_minus_two_fifths(x.a), pow_minus_two_fifths(x.b)};
+    }
+};
+
 }  // namespace
 
 void detail::run_avx512(Shape shape, Method method, const Source& source, const Sink& sink,
                         const std::atomic<bool>* cancel) {
-    run_engine<Avx8>(shape, method, source, sink, cancel);
+    run_engine<Avx16>(shape, method, source, sink, cancel);
 }
 
 double detail::time_rhs_avx512(Shape shape, const Source& source, std::size_t evaluations) {
-    return engine_time_rhs<Avx8>(shape, source, evaluations);
+    return engine_time_rhs<Avx16>(shape, source, evaluations);
 }
 
 }  // namespace spinflight::lanes

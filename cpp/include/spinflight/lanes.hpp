@@ -15,7 +15,7 @@
 
 namespace spinflight::lanes {
 
-// Flights per pack of lanes in the portable and AVX2 packs (AVX-512: eight).
+// Flights per pack of lanes in the portable and AVX2 packs (AVX-512: sixteen, two packs of eight).
 constexpr int width = 4;
 
 // How a flight can ride in a lane: in the launch plane (x, z: spin axis along y, no cross wind,
@@ -43,7 +43,7 @@ void run(Shape shape, Method method, const Source& source, const Sink& sink,
 bool run_one(FlightStepper& stepper, const std::function<void(const FlightStepper&)>& on_step,
              bool dense_always = false);
 
-// Instruction set the lanes use: "avx512" (eight lanes) or "avx2" (four) where the CPU has it,
+// Instruction set the lanes use: "avx512" (sixteen lanes) or "avx2" (four) where the CPU has it,
 // else "generic" (portable C++, four); "scalar" when the lanes are switched off.
 const char* instruction_set();
 // Forces "generic", "avx2" or "avx512" (if the CPU has it) or "scalar" (no lanes: every batch
