@@ -129,14 +129,15 @@ bool FlightStepper::try_step(double& t1, State& y1) {
 namespace {
 
 // Step-size factor from a scaled error: safety 0.9, bounded growth and shrink (Hairer et al.).
-double step_factor(double err, double order, double shrink, double grow) {
+// `power` is err^(-1/order) (for DOP853 as FlightStepper::dop853_error_power gives it).
+double step_factor(double err, double order, double shrink, double grow, double power) {
     if (err == 0.0) return grow;
-    // Where 0.9 err^(-1/order) lies above the growth bound by far more than pow's rounding, the
-    // clamp gives the bound without the power (the bound is met at err = (0.9/grow)^order:
+    // Where 0.9 err^(-1/order) lies above the growth bound by far more than the power's rounding,
+    // the clamp gives the bound without the power (the bound is met at err = (0.9/grow)^order:
     // 2.56e-7 for DOP853, 1.89e-4 for Dormand-Prince 5(4); a first step is often that small).
     if (order == 8.0 && grow == 6.0 && err < 2.5e-7) return grow;
     if (order == 5.0 && grow == 5.0 && err < 1.8e-4) return grow;
-    return std::clamp(0.9 * std::pow(err, -1.0 / order), shrink, grow);
+    return std::clamp(0.9 * power, shrink, grow);
 }
 
 }  // namespace
@@ -163,17 +164,25 @@ bool FlightStepper::trial_size_ok(const Trial& trial) {
 
 bool FlightStepper::settle_trial(Trial& trial, double error, double& t1) {
     const bool dop = scenario_.method == Method::adaptive;
+    // The power only where step_factor's shortcuts below the growth bound do not decide.
+    double power = 0.0;
+    if (!(error < (dop ? 2.5e-7 : 1.8e-4))) power = dop ? dop853_error_power(error) : std::pow(error, -0.2);
+    return settle_trial(trial, error, power, t1);
+}
+
+bool FlightStepper::settle_trial(Trial& trial, double error, double power, double& t1) {
+    const bool dop = scenario_.method == Method::adaptive;
     // Step-size bounds of the two codes (Hairer et al.): DOP853 grows at most 6x and shrinks at
     // most 3x per step, Dormand-Prince 5(4) 5x either way.
     const double order = dop ? 8.0 : 5.0, shrink = dop ? 1.0 / 3.0 : 0.2, grow = dop ? 6.0 : 5.0;
     const double h = trial.h;
     if (error > 1.0) {
-        trial.h = h * step_factor(error, order, shrink, 1.0);
+        trial.h = h * step_factor(error, order, shrink, 1.0, power);
         trial.rejected = true;
         return false;
     }
-    st_.h_next = h * (trial.rejected ? std::min(1.0, step_factor(error, order, shrink, grow))
-                                     : step_factor(error, order, shrink, grow));
+    st_.h_next = h * (trial.rejected ? std::min(1.0, step_factor(error, order, shrink, grow, power))
+                                     : step_factor(error, order, shrink, grow, power));
     st_.h_last = h;
     t1 = (trial.to_limit && !trial.rejected) ? time_limit() : trial.t0 + h;
     return true;

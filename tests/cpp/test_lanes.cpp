@@ -6,6 +6,8 @@
 // of that decision: winds, low launches that graze the ground, nets near the launch, steps cut
 // at max_time, tight tolerances, spins and speeds across the fitted range, three methods.
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <random>
 #include <string>
@@ -175,6 +177,36 @@ TEST_CASE("simulate()'s one-wide lane: samples, counts and validity of the scala
                    (std::isnan(a.validity.first_exit) || a.validity.first_exit == b.validity.first_exit);
             CHECK(same);
         }
+    }
+}
+
+TEST_CASE("DOP853 step control: error^(-1/8) from square roots within 2 ulp of long-double powl") {
+    // Errors over the range the step control meets (the shortcut below 2.5e-7 never needs it;
+    // rejected trials reach a few thousand).
+    double worst = 0.0;
+    for (int k = 0; k <= 4000; ++k) {
+        const double err = std::pow(10.0, -7.0 + 11.0 * k / 4000.0) * (1.0 + 0.37 * (k % 7) / 7.0);
+        const double got = FlightStepper::dop853_error_power(err);
+        const long double exact = std::pow(static_cast<long double>(err), -0.125L);
+        const double ulp = std::nextafter(static_cast<double>(exact), 1e300) - static_cast<double>(exact);
+        worst = std::max(worst, static_cast<double>(std::abs(static_cast<long double>(got) - exact) / ulp));
+    }
+    std::printf("    dop853_error_power: worst %.2f ulp\n", worst);
+    CHECK(worst <= 2.0);
+    // The power handed in by a caller (the lanes) settles a trial exactly as the stepper's own.
+    Scenario s;
+    s.speed = 22.0;
+    s.angle = 8.0;
+    s.spin = 1800.0;
+    for (double err : {0.0, 1e-9, 3e-7, 0.004, 0.5, 0.99, 1.7, 250.0}) {
+        FlightStepper a(s), b(s);
+        FlightStepper::Trial ta = a.start_trial(), tb = b.start_trial();
+        double t1a = 0.0, t1b = 0.0;
+        const bool ra = a.settle_trial(ta, err, t1a);
+        const bool rb = b.settle_trial(tb, err, FlightStepper::dop853_error_power(err), t1b);
+        CHECK(ra == rb);
+        CHECK(ta.h == tb.h && ta.rejected == tb.rejected);
+        CHECK(a.state().h_next == b.state().h_next && t1a == t1b);
     }
 }
 

@@ -117,6 +117,12 @@ public:
     bool trial_size_ok(const Trial& trial);
     // Accepts (true, with the end time t1 and the next step size set) or shrinks the trial.
     bool settle_trial(Trial& trial, double error, double& t1);
+    // The same with `power` = error^(-1/order) given by the caller: for DOP853 exactly as
+    // dop853_error_power computes it, for Dormand-Prince 5(4) as std::pow(error, -0.2).
+    bool settle_trial(Trial& trial, double error, double power, double& t1);
+    // error^(-1/8) for DOP853's step control: three correctly rounded square roots and a
+    // division (within 2 ulp of the exact power), the same bits in a vector lane.
+    static double dop853_error_power(double error) { return 1.0 / std::sqrt(std::sqrt(std::sqrt(error))); }
     // End time of the next RK4 step on the grid t_start + n h, stopping at max_time.
     double rk4_step_end() const;
     // Record an accepted step from t to t1 of length h (the full step, for the interpolant) with

@@ -271,7 +271,10 @@ private:
             fs.accept_step(t1, state6(y1_, l), state6(k_[0], l), h_[l], 4, nullptr, nullptr);
         } else {
             evaluations_[l] += method_ == Method::adaptive ? 12 : 6;
-            if (!fs.settle_trial(trial_[l], error_[l], t1)) return false;
+            const bool settled = method_ == Method::adaptive
+                                     ? fs.settle_trial(trial_[l], error_[l], power_[l], t1)
+                                     : fs.settle_trial(trial_[l], error_[l], t1);
+            if (!settled) return false;
             if (quiet && method_ == Method::adaptive)
                 return conclude_quiet(l, t1, k_[12], evaluations_[l], nullptr);
             if (method_ == Method::adaptive) {
@@ -591,6 +594,8 @@ private:
         const P den = s5 + P::broadcast(0.01) * s3;
         const P err = select(den > zero, (abs(h) * s5) / sqrt(den * P::broadcast(6.0)), zero);
         err.store(error_);
+        // err^(-1/8) for the step control, as FlightStepper::dop853_error_power.
+        (P::broadcast(1.0) / sqrt(sqrt(sqrt(err)))).store(power_);
         store(y1, y1_);
         for (int j = 0; j < 13; ++j) store(k[j], k_[j]);
     }
@@ -720,6 +725,7 @@ private:
     alignas(64) double f_[N][W] = {};
     alignas(64) double h_[W] = {};
     alignas(64) double error_[W] = {};
+    alignas(64) double power_[W] = {};   // DOP853: error^(-1/8)
     alignas(64) double t0_[W] = {};      // the lane's time (the start of its step)
     alignas(64) double t1_[W] = {};      // RK4: the end of the step on the grid
     alignas(64) double speed1_[W] = {};  // air speed at the trial step's end
