@@ -139,3 +139,21 @@ def test_many_times_with_two_positions_are_two_objects(tmp_path, share):
 
     with pytest.raises(TrackingFileError, match=r"two different positions at t = 0 s \(lines 2 and 3\): several objects"):
         read_flight(path)
+
+
+def test_a_wrong_pairing_next_to_a_frame_without_a_point_is_one_point_left_out(tmp_path):
+    # the step back from the bad point spans the missing frame: in velocity it is half the step
+    # away, in displacement the two cancel, so this is a spike, not two jumps that cut the track
+    rows = []
+    for k, (t, p) in enumerate(zip(T, NOISY)):
+        if k == 19:
+            rows.append(f"{t:.6f},NaN,NaN,NaN")
+            continue
+        q = p + np.array([0.0, 0.35, -0.2]) if k == 18 else p
+        rows.append(f"{t:.6f},{q[0]:.5f},{q[1]:.5f},{q[2]:.5f}")
+    path = tmp_path / "gap.csv"
+    path.write_text("t,x,y,z\n" + "\n".join(rows) + "\n")
+    (first,), _ = select(read_flight(path))
+    _, report = drop_outliers(first)
+    np.testing.assert_allclose(report.times, [round(T[18], 6)], rtol=0, atol=1e-12)
+    assert not report.cuts and report.kept == (0, len(first) - 1)

@@ -165,7 +165,9 @@ def find_outliers(flight: TrackedFlight, sigma: np.ndarray | None = None) -> Out
         if not new.any():
             break
         flagged |= new
-    res = res * scale[:, None]  # offsets in velocity again: those of a run away and back cancel
+    # offsets as displacements (velocity x the step's time): those of a run away and back cancel,
+    # also when one of its steps spans a frame without a mark
+    res = res * scale[:, None] * dt[:, None]
     marks = [int(i) for i in np.flatnonzero(flagged)]
     dropped: list[int] = []
     cuts: list[int] = []
