@@ -222,3 +222,67 @@ def test_shaken_camera_under_banded_light(tmp_path_factory, tmp_path, capsys):
           f"g {s['g']:.4f} +- {s['g_err']:.4f}")
     assert lined >= 40 and rms < 1.2 and float(np.max(s["err"])) < 2.5 and s["found"] >= 15
     assert abs(s["g"] - 9.81) < max(3 * s["g_err"], 0.003 * 9.81) and abs(s["g"] - 9.81) < 0.005 * 9.81
+
+
+def _ripple_profiles(readout, ripple, fps, rows=480, frames=20, seed=0):
+    """Each frame's light per row under a lamp rippling at ``ripple`` Hz, the rows read out over
+    ``readout`` s: 1 + 0.3 sin(2 pi f (t + R (y / (rows - 1) - 1/2)) + 1), with 1 % noise."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(frames) / fps
+    y = np.arange(rows)
+    return [1.0 + 0.3 * np.sin(2 * np.pi * ripple * (tt + readout * (y / (rows - 1) - 0.5)) + 1.0)
+            + rng.normal(0.0, 0.01, rows) for tt in t], t
+
+
+@pytest.mark.parametrize("readout, ripple, fps", [(0.030, 100.0, 30.0), (-0.020, 100.0, 60.0), (0.012, 120.0, 29.97),
+                                                  (0.008, 100.0, 240.0)])
+def test_readout_from_the_bands(readout, ripple, fps):
+    profiles, t = _ripple_profiles(readout, ripple, fps)
+    est = light.estimate_readout(profiles, t, 0, fps)
+    assert est.ripple_hz == ripple and est.axis == "rows"
+    # The stated error is the fit's (over 20 noise draws the errors spread 0.8-1.4 times it).
+    assert abs(est.readout - readout) < 4 * est.stderr
+    assert est.stderr < 2e-3 * abs(readout)
+
+
+def test_readout_from_bands_that_do_not_roll_is_refused():
+    # 120 Hz at 60 fps: the bands stand still (2 cycles per frame), so neither the ripple nor
+    # the direction can be told; too few frames are refused too.
+    profiles, t = _ripple_profiles(0.02, 120.0, 60.0)
+    with pytest.raises(ValueError, match="no single ripple explains"):
+        light.estimate_readout(profiles, t, 0, 60.0)
+    with pytest.raises(ValueError, match="only 3 frames show mains-flicker bands"):
+        light.estimate_readout(profiles[:3], t[:3], 0, 60.0)
+
+
+def test_rolling_shutter_auto_through_h264(tmp_path_factory, tmp_path, capsys):
+    # The banded clip (30 ms readout, 100 Hz ripple of 50 %) through x264 at 1 Mbit/s, 4:2:0:
+    # the readout measured from the bands, then each centre timed at its row as with the
+    # readout given.
+    imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg")
+    import subprocess
+
+    src, truth = _render(tmp_path_factory, "bands_auto", readout=READOUT, mains=0.5, exposure=1 / 500)
+    path = str(tmp_path / "bands.mp4")
+    done = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-loglevel", "error", "-y", "-i", src,
+                           "-c:v", "libx264", "-b:v", "1000k", "-pix_fmt", "yuv420p", path], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    s = _track(path, truth, tmp_path, capsys, "--rolling-shutter", "auto")
+    said = s["said"]
+    line = said.split("warning     rolling shutter: ")[1].split("\n")[0]
+    print(line)
+    ms = float(line.split("readout ")[1].split(" +-")[0])
+    assert abs(ms - 1e3 * READOUT) < 0.01 * 1e3 * READOUT
+    assert s["found"] == s["visible"] == 20
+    dt = s["t"] - truth["t_centre"][s["frames"]]
+    assert float(np.max(np.abs(dt))) < READOUT * 3.0 / 479
+    assert abs(s["g"] - 9.81) < max(3 * s["g_err"], 0.005 * 9.81)
+
+
+def test_rolling_shutter_auto_without_bands_is_a_clear_error(rolling, tmp_path, capsys):
+    path, truth = rolling  # steady light: no bands to measure
+    scale = ",".join(f"{v:g}" for v in truth["scale"])
+    assert main(["track", path, "--fps", "30", "--scale", scale, "-o", str(tmp_path / "t.csv"),
+                 "--rolling-shutter", "auto"]) == 2
+    err = capsys.readouterr().err
+    assert "rolling shutter = auto: only 0 frames show mains-flicker bands" in err and "--rolling-shutter READOUT" in err

@@ -56,8 +56,10 @@ def seed_point(text: str) -> tuple[float, float, int | None]:
     return u, v, None
 
 
-def readout_option(text: str) -> tuple[float, str]:
-    """``READOUT`` or ``READOUT,sensor|rows|columns`` (s)."""
+def readout_option(text: str) -> tuple[float | str, str]:
+    """``READOUT`` or ``READOUT,sensor|rows|columns`` (s), or ``auto``."""
+    if text.strip().lower() == "auto":
+        return "auto", "sensor"
     body, _, axis = text.partition(",")
     axis = axis.strip().lower() or "sensor"
     if axis not in ("sensor", "rows", "columns"):
@@ -173,12 +175,14 @@ def register(sub: Any) -> None:
                    "which is DISTANCE m from the camera; corrects the scale for the ball's plane")
     add_video_options(p, "background")
     add_track_options(p)
-    p.add_argument("--rolling-shutter", type=readout_option, metavar="READOUT[,rows|columns]",
+    p.add_argument("--rolling-shutter", type=readout_option, metavar="READOUT[,rows|columns]|auto",
                    help="the camera's rolling-shutter readout time in s, from the first sensor row to the last "
                    "(negative: the other way); the sensor's rows are the rows stored in the file, turned with "
                    "the frames when the file carries a rotation flag (a phone filming in portrait); ',rows' or "
                    "',columns' name the rows or columns as the frames are shown instead; each centre's time "
-                   "becomes its row's (phones: 0.01-0.03 s; default 0, a global shutter)")
+                   "becomes its row's (phones: 0.01-0.03 s; default 0, a global shutter); 'auto' measures it "
+                   "from the bands that lamps on mains flicker leave under a rolling shutter (their spacing and "
+                   "their roll from frame to frame)")
     p.add_argument("--fields", choices=("auto", "off", "top", "bottom"), default="auto",
                    help="interlaced video: auto (default: where the ball is combed, the frames are tracked again as "
                    "their two fields, each at its own time, in the order that follows the flight), off (woven "

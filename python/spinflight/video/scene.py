@@ -231,7 +231,8 @@ class Scene:
     sensor did not deliver). ``roll`` (degrees) and ``zoom`` (a fraction): a hand-held camera
     that also turns about its axis and moves along it, each frame rotated by up to ``roll``
     and scaled by up to 1 +- ``zoom`` about the image centre (uniform, zero mean), on top of
-    ``shake``."""
+    ``shake``. ``gains``: the camera's auto exposure and white balance, gains(t) -> the (B, G, R)
+    gains of the frame at time t, applied to the whole image before the sensor noise."""
 
     background: np.ndarray
     stick: Stick | None = None
@@ -252,6 +253,7 @@ class Scene:
     repeat: Sequence[int] = ()
     roll: float = 0.0
     zoom: float = 0.0
+    gains: Callable[[float], Sequence[float]] | None = None
 
     @property
     def size(self) -> tuple[int, int]:
@@ -394,6 +396,8 @@ def render_scene(
                 arm.draw(cv2, img, float(t))
             if scene.mains != 0.0:
                 img = img * light.astype(np.float32)[:, None, None]
+            if scene.gains is not None:
+                img = img * np.asarray(scene.gains(float(t)), dtype=np.float32)[None, None, :]
             if scene.shake > 0:
                 shift = rng.uniform(-scene.shake, scene.shake, 2)
                 move = np.array([[1.0, 0.0, shift[0]], [0.0, 1.0, shift[1]]])
@@ -604,6 +608,194 @@ def cluttered_flight_video(
     return truth
 
 
+
+@dataclass(frozen=True)
+class Person:
+    """Someone walking across the view behind the flight: legs, a torso in a ``shirt`` colour
+    (BGR) and a head, ``height`` px tall, the feet at ``feet`` (u, v px) at time 0, walking at
+    ``speed`` px/s to the right (negative: to the left)."""
+
+    feet: tuple[float, float]
+    speed: float
+    height: float = 110.0
+    shirt: tuple[float, float, float] = (40.0, 200.0, 222.0)  # a tennis-yellow shirt
+
+    def draw(self, cv2: Any, img: np.ndarray, t: float) -> None:
+        u = self.feet[0] + self.speed * t
+        v = self.feet[1]
+        h = self.height
+        sh = 16
+        p = lambda a, b: (int(round(a * sh)), int(round(b * sh)))  # noqa: E731
+        stride = 0.12 * h * math.sin(2.0 * math.pi * 1.8 * t)
+        for side in (-1.0, 1.0):
+            cv2.line(img, p(u, v - 0.47 * h), p(u + side * stride, v), (60.0, 50.0, 45.0), int(0.09 * h), cv2.LINE_AA, 4)
+        cv2.ellipse(img, p(u, v - 0.66 * h), (int(0.13 * h * sh), int(0.2 * h * sh)), 0.0, 0.0, 360.0, self.shirt, -1,
+                    cv2.LINE_AA, 4)
+        cv2.circle(img, p(u, v - 0.93 * h), int(0.07 * h * sh), tuple(float(c) for c in SKIN), -1, cv2.LINE_AA, 4)
+
+    def distance(self, t: float, point: np.ndarray) -> float:
+        u = self.feet[0] + self.speed * t
+        return float(np.hypot(point[0] - u, point[1] - (self.feet[1] - 0.66 * self.height))) - 0.13 * self.height
+
+
+@dataclass(frozen=True)
+class Shadow:
+    """The ball's shadow on the court: where the sunlight the ball blocks would have fallen,
+    ``place(t)`` -> (u, v) px, a soft ellipse with semi-axes ``axes`` px where the court's light
+    falls to ``shade`` of its own (the sky still lights it)."""
+
+    place: Callable[[float], np.ndarray]
+    axes: tuple[float, float]
+    shade: float = 0.5
+    exposure: float = 0.0
+
+    def draw(self, cv2: Any, img: np.ndarray, t: float) -> None:
+        h, w = img.shape[:2]
+        times = [t] if self.exposure <= 0 else list(t + (np.arange(7) + 0.5) / 7 * self.exposure - 0.5 * self.exposure)
+        pts = np.array([self.place(float(s)) for s in times])
+        a, b = self.axes
+        u0, u1 = int(max(pts[:, 0].min() - a - 3, 0)), int(min(pts[:, 0].max() + a + 4, w))
+        v0, v1 = int(max(pts[:, 1].min() - b - 3, 0)), int(min(pts[:, 1].max() + b + 4, h))
+        if u1 <= u0 or v1 <= v0:
+            return
+        yy, xx = np.mgrid[v0:v1, u0:u1].astype(np.float32)
+        cover = np.zeros(xx.shape, np.float32)
+        for cu, cv in pts:
+            d = np.sqrt(((xx - cu) / a) ** 2 + ((yy - cv) / b) ** 2)
+            cover += np.clip((1.0 - d) * min(a, b) + 0.5, 0.0, 1.0)  # about a pixel of soft edge
+        cover /= len(pts)
+        img[v0:v1, u0:u1] *= (1.0 - (1.0 - self.shade) * cover)[:, :, None]
+
+    def distance(self, t: float, point: np.ndarray) -> float:
+        return math.inf  # on the court: it never hides the ball
+
+
+@dataclass(frozen=True)
+class OtherBall:
+    """A second ball in the scene, ``path(t)`` -> (u, v) px, ``radius`` px (a ball bounced or
+    rolled by someone else, farther away)."""
+
+    path: Callable[[np.ndarray], np.ndarray]
+    radius: float
+    exposure: float = 0.0
+
+    def draw(self, cv2: Any, img: np.ndarray, t: float) -> None:
+        ts = t + ((np.arange(7) + 0.5) / 7 - 0.5) * self.exposure
+        ball = img.astype(np.float64)
+        render_ball(ball, self.path(ts), np.full(len(ts), self.radius), np.repeat(np.eye(3)[None], len(ts), axis=0),
+                    BallTexture(), 3)
+        img[:] = ball.astype(img.dtype)
+
+    def distance(self, t: float, point: np.ndarray) -> float:
+        return float(np.hypot(*(self.path(np.array([t]))[0] - point))) - self.radius
+
+
+#: Calibration of :func:`court_video`: the flight's plane, 80 px per m, the origin (x = 0 at the
+#: hitting point's foot, z = 0 on the court) at (60, 450) px.
+COURT_SCALE = (60.0, 450.0, 860.0, 450.0, 10.0)
+
+
+def court_video(
+    path: str,
+    fps: float = 60.0,
+    frames: int = 30,
+    width: int = 960,
+    height: int = 540,
+    speed: float = 24.0,
+    angle: float = 8.0,
+    spin: float = 2000.0,
+    launch_height: float = 1.0,
+    exposure: float = 1 / 250,
+    seed: int = 11,
+    codec: str = "FFV1",
+    shadow: bool = False,
+    other_ball: str | None = None,
+    person: bool = False,
+    gains: Callable[[float], Sequence[float]] | None = None,
+    racket: bool = True,
+) -> dict[str, Any]:
+    """A groundstroke filmed side-on from the stands by a phone: a tennis ball (67 mm, optic
+    yellow, ``spin`` rpm of topspin, :func:`spinflight.simulate` with the paper preset) hit at
+    ``speed`` m/s and ``angle`` deg from ``launch_height`` m at t = 0 (mid-exposure of frame 0),
+    80 px per m in its plane (:data:`COURT_SCALE`; the ball is 2.7 px in radius), a streak of
+    ``exposure`` x the speed (8 px at 1/250 s), the racket swinging through after the hit.
+
+    Field conditions on request: ``shadow`` (sunshine from behind the camera's left: the ball's
+    shadow runs over the court in front of its plane), ``other_ball`` ("bouncing": a ball bounced
+    on the spot by a player behind the flight's plane, 1.6 times as far from the camera;
+    "rolling": one rolling along the court there; "both"), ``person`` (someone in a yellow shirt walking
+    behind the flight, the ball crossing in front of the shirt), ``gains`` (the camera's auto
+    exposure and white balance, see :class:`Scene`). Written losslessly (FFV1) by default, to be
+    encoded as a phone would. Returns the truth (:func:`render_scene`), the flight, the
+    calibration and ``scale``."""
+    from ..simulation import simulate
+    from .calibration import scale_calibration
+
+    cal = scale_calibration(list(COURT_SCALE))
+    ppm = 80.0
+    flight = simulate("paper", output_step=1e-4, speed=speed, angle=angle, spin=spin, height=launch_height,
+                      max_time=max(1.0, frames / fps + 0.1))
+    times = np.arange(frames) / fps
+    x0 = 0.5
+
+    def world(ts: np.ndarray) -> np.ndarray:
+        ts = np.atleast_1d(np.asarray(ts, dtype=float))
+        return np.column_stack([x0 + np.interp(ts, flight.t, flight.x), np.interp(ts, flight.t, flight.z)])
+
+    def centre(ts: np.ndarray) -> np.ndarray:
+        return cal.world_to_pixel(world(ts))
+
+    bg = court_scene_background(width, height, cal, seed=seed, net_x=6.4)
+    # The court in front of the flight's plane, seen from above: below the plane's ground line.
+    ground = int(round(cal.world_to_pixel(np.array([[0.0, 0.0]]))[0][1]))
+    radius = 0.5 * 0.067 * ppm
+    behind: list[Any] = []
+    if shadow:
+        # Sun 40 deg high, behind the camera's left: a point at height z casts its shadow
+        # z cot(40 deg) away, half of it along the flight and the rest towards the camera,
+        # where the court (seen from 0.4 of the plane's distance up) is foreshortened.
+        reach = 1.0 / math.tan(math.radians(40.0))
+
+        def place(t: float) -> np.ndarray:
+            x, z = world(np.array([t]))[0]
+            return np.array([60.0 + ppm * (x + 0.5 * reach * z), ground + 0.4 * ppm * 0.87 * reach * z])
+
+        behind.append(Shadow(place, axes=(1.5 * radius, 0.6 * radius), exposure=exposure))
+    if other_ball not in (None, "bouncing", "rolling", "both"):
+        raise ValueError(f"other_ball = {other_ball!r} is not allowed: choose 'bouncing', 'rolling', 'both' or None")
+    if other_ball in ("bouncing", "both"):
+        far = ppm / 1.6  # px per m in its plane
+        up = math.sqrt(2.0 * 9.81 * 0.9)  # hops 0.9 m high
+
+        def bounce(ts: np.ndarray) -> np.ndarray:
+            s = np.mod(np.atleast_1d(ts) + 0.31, 2.0 * up / 9.81)
+            z = up * s - 0.5 * 9.81 * s * s
+            return np.column_stack([np.full(len(s), 640.0), ground - 30.0 - far * z])
+
+        behind.append(OtherBall(bounce, radius / 1.6, exposure))
+    if other_ball in ("rolling", "both"):
+        behind.append(OtherBall(lambda ts: np.column_stack([820.0 - 110.0 * np.atleast_1d(ts),
+                                                            np.full(len(np.atleast_1d(ts)), ground - 32.0)]),
+                                radius / 1.6, exposure))
+    if person:
+        # Crossing behind the flight where the ball passes about half-way through the clip.
+        mid = centre(np.array([0.5 * times[-1]]))[0]
+        behind.append(Person(feet=(float(mid[0]) - 40.0, float(ground) - 12.0), speed=80.0, height=150.0))
+    arms: list[Any] = []
+    if racket:
+        u0, v0 = (float(c) for c in centre(np.array([0.0]))[0])
+        length = 70.0
+        omega = 0.5 * speed * ppm / length
+        arms.append(Bat(pivot=(u0 - 8.0, v0 + 0.8 * length), keys=((-0.05, -0.05 * omega), (0.0, 0.0),
+                                                                  (0.08, 0.08 * omega), (0.25, 2.2)),
+                        length=length, width=6.0, exposure=exposure, colour=(40.0, 40.0, 45.0)))
+    scene = Scene(background=bg, arms=arms, behind=behind, codec=codec, gains=gains, light_flicker=0.0)
+    truth: dict[str, Any] = render_scene(path, scene, times, centre, radius, fps, exposure, texture=BallTexture(),
+                                         rotation=spinning(spin), seed=seed)
+    truth.update(flight=flight, calibration=cal, scale=COURT_SCALE, x_offset=x0)
+    return truth
+
+
 def chessboard_views(camera: Any, poses: Sequence[tuple[Sequence[float], Sequence[float]]], pattern: tuple[int, int] = (9, 6),
                      square: float = 0.025, supersample: int = 3, noise: float = 1.5, seed: int = 0) -> list[np.ndarray]:
     """Chessboard images (uint8 BGR) seen through ``camera``'s lens from ``poses`` = (rotation
@@ -654,5 +846,5 @@ def board_poses(count: int = 9, distance: float = 0.38, seed: int = 0) -> list[t
     return out
 
 
-__all__ = ["Arm", "Bat", "Scene", "Stick", "WhiteTexture", "board_poses", "chessboard_views", "court_scene_background",
-           "cluttered_flight_video", "render_scene", "rotation_about", "textured_background", "toss_video"]
+__all__ = ["Arm", "Bat", "OtherBall", "Person", "Scene", "Shadow", "Stick", "WhiteTexture", "board_poses",
+           "chessboard_views", "court_scene_background", "court_video", "cluttered_flight_video", "render_scene", "rotation_about", "textured_background", "toss_video"]

@@ -801,6 +801,65 @@ def _mend_clock(times: np.ndarray, t: np.ndarray, px: np.ndarray, seen: np.ndarr
     return times, t, warnings, out
 
 
+#: Gravity (m/s^2) a flight in the calibrated plane falls with.
+G = 9.81
+#: Air forces on a ball stay below K_AIR |v|^2 (m/s^2, v in m/s): drag and lift per unit mass are
+#: rho A (C_D + C_L) / (2 m) |v|^2; a shuttlecock's (terminal speed 6.8 m/s) reach g / 6.8^2 =
+#: 0.21 per m, a table-tennis ball's with heavy spin about 0.25, a tennis ball's 0.03.
+K_AIR = 0.3
+#: The calibration may be off by this fraction of g (a scale taken in a plane near the flight's).
+SCALE_SLACK = 0.1
+#: Most tracks looked for (each with the ones before taken out), and the fewest frames a track
+#: needs to be judged as a flight.
+MAX_TRACKS = 8
+RIVAL_FRAMES = 8
+
+
+@dataclass(frozen=True)
+class FlightCheck:
+    """Whether a chain of centres falls as a ball in flight in the calibrated plane: its mean
+    acceleration ``accel`` (m/s^2, x along the flight, z up) differs from gravity by ``off``,
+    which air forces at its largest speed ``speed`` (m/s) can explain up to ``allowed`` (with the
+    calibration's slack); ``sigma`` is the uncertainty of ``off`` from the centres' scatter."""
+
+    accel: tuple[float, float]
+    speed: float
+    off: float
+    allowed: float
+    sigma: float
+
+    @property
+    def plausible(self) -> bool:
+        return self.off <= self.allowed + 3.0 * self.sigma
+
+    def describe(self) -> str:
+        return (f"acceleration ({self.accel[0]:.3g}, {self.accel[1]:.3g}) m/s^2, {self.off:.2g} +- {self.sigma:.2g} m/s^2 from "
+                f"gravity where air forces on a ball at up to {self.speed:.2g} m/s and the calibration's slack allow "
+                f"{self.allowed:.2g}")
+
+
+def flight_check(t: np.ndarray, pixel: np.ndarray, calibration: Calibration) -> FlightCheck | None:
+    """A quadratic in time through the centres mapped to metres (None for fewer than 6): a ball
+    flying in the calibrated plane accelerates by gravity plus air forces, at most K_AIR |v|^2.
+    A ball rolling on the ground (no fall), one bounced twice as far from the camera (it falls
+    at half of g in the plane's metres, slowly), a shadow on the court or a swinging arm do not."""
+    if len(t) < 6:
+        return None
+    w = calibration.pixel_to_world(np.asarray(pixel, dtype=float))
+    if not np.all(np.isfinite(w)):
+        return None
+    tt = np.asarray(t, dtype=float) - float(np.mean(t))
+    a = np.column_stack([np.ones_like(tt), tt, tt * tt])
+    coef, *_ = np.linalg.lstsq(a, w, rcond=None)
+    res = w - a @ coef
+    noise = math.sqrt(float(np.sum(res * res)) / max(2 * (len(tt) - 3), 1))
+    sigma = 2.0 * noise * math.sqrt(float(np.linalg.inv(a.T @ a)[2, 2]))
+    acc = 2.0 * coef[2]
+    speed = float(np.max(np.hypot(*(coef[1][None, :] + acc[None, :] * tt[:, None]).T)))
+    return FlightCheck(accel=(float(acc[0]), float(acc[1])), speed=speed, off=float(math.hypot(acc[0], acc[1] + G)),
+                       allowed=K_AIR * speed * speed + SCALE_SLACK * G, sigma=sigma)
+
+
 def expected_radius(settings: TrackSettings, calibration: Calibration, width: int, height: int) -> tuple[float | None, str]:
     """The ball radius in px that the size score expects, and where it came from."""
     if settings.ball_radius is not None:
@@ -810,6 +869,27 @@ def expected_radius(settings: TrackSettings, calibration: Calibration, width: in
         ppm = float(np.mean(calibration.pixels_per_metre(centre)))
         return 0.5 * settings.ball_diameter * ppm, "--ball-diameter and the calibration"
     return None, ""
+
+
+def _overlap(a: dict[int, int], b: dict[int, int]) -> bool:
+    """Do two tracks (frame position -> candidate) share at least 3 frames?"""
+    return len(set(a) & set(b)) >= 3
+
+
+def _near_tracks(tracks: list[dict[int, int]], pos: np.ndarray, found: list[Candidate]) -> np.ndarray:
+    """Mask of the candidates that belong to the ``tracks`` (frame position -> candidate): the
+    chosen ones and, in the same frames, those within two radii and 2 px of them (pieces of the
+    same ball)."""
+    out = np.zeros(len(found), dtype=bool)
+    starts = np.searchsorted(pos, np.arange(int(pos.max()) + 2)) if len(pos) else np.zeros(1, int)
+    for track in tracks:
+        for p, k in track.items():
+            out[k] = True
+            c = found[k]
+            for j in range(starts[p], starts[p + 1]):
+                if math.hypot(found[j].u - c.u, found[j].v - c.v) <= 2.0 * c.radius + 2.0:
+                    out[j] = True
+    return out
 
 
 def _seed_candidate(cands: list[Candidate], index: np.ndarray, seed: tuple[float, float, int | None]) -> tuple[int, int]:
@@ -841,7 +921,7 @@ def track_video(
     min_reject_px: float = 1.5,
     camera: Any = None,
     plane_offset: tuple[float, float] | None = None,
-    rolling_shutter: float = 0.0,
+    rolling_shutter: float | str = 0.0,
     readout_axis: str = "sensor",
     fields: str = "auto",
 ) -> TrackResult:
@@ -855,7 +935,9 @@ def track_video(
     the columns from left to right with ``readout_axis="columns"``; the default "sensor" is the
     rows as stored in the file, turned with the frames when the file asks for a rotation (a
     phone filming in portrait: its readout then runs along the columns seen); each centre's time becomes the time its row was exposed, the frame's time being
-    the middle row's. ``fields``: interlaced video, "auto" (the frames are tracked woven; where
+    the middle row's; ``"auto"`` measures the readout from mains-flicker bands (light.py,
+    :func:`~spinflight.video.light.estimate_readout`: along the rows or columns the bands lie
+    across, an error when the clip shows too few banded frames). ``fields``: interlaced video, "auto" (the frames are tracked woven; where
     the ball is combed they are tracked again as fields, each field image at its own time,
     1/(2 fps) apart, in whichever order follows the flight better), "top" or "bottom" (fields,
     that one first) or "off" (woven frames only). ``fps`` overrides the container. ``progress``: tqdm bar on
@@ -869,9 +951,17 @@ def track_video(
     info, total = probe_frames(path, start, stop)
     if readout_axis not in ("sensor", "rows", "columns"):
         raise ValueError(f"readout axis = {readout_axis!r} is not allowed: choose sensor, rows or columns")
-    rolling_shutter, readout_axis = sensor_readout(rolling_shutter, readout_axis, info.rotation)
+    auto_readout = isinstance(rolling_shutter, str)
+    if auto_readout and rolling_shutter != "auto":
+        raise ValueError(f"rolling shutter = {rolling_shutter!r} is not allowed: give the readout in s or 'auto'")
+    if auto_readout and readout_axis != "sensor":
+        raise ValueError(f"rolling shutter = auto with readout axis {readout_axis!r}: the bands tell the axis; give auto alone")
+    if auto_readout:
+        rolling_shutter = 0.0
+    else:
+        rolling_shutter, readout_axis = sensor_readout(float(rolling_shutter), readout_axis, info.rotation)
     early_rate = fps if fps is not None else info.fps
-    if early_rate is not None and math.isfinite(early_rate) and early_rate > 0:
+    if not auto_readout and early_rate is not None and math.isfinite(early_rate) and early_rate > 0:
         row_time(np.zeros((0, 2)), rolling_shutter, readout_axis, info.width, info.height, early_rate)  # fail before the work
     ignore = _ignore_image(settings, info.width, info.height)
     colour = settings.colour
@@ -915,6 +1005,7 @@ def track_video(
     change: list[float] = []  # mean change from the frame before, per frame read
     peak: list[float] = []  # largest change from the frame before, per frame read
     banded_frames = 0
+    band_profiles: list[tuple[int, np.ndarray, int]] = []  # (position, light profile, axis) of banded frames
     previous_fine = None
     comb: list[float] = []  # per candidate: row-to-row over column-to-column alternation (interlace.py)
     try:
@@ -948,6 +1039,8 @@ def track_video(
                         cands, mask = cands2, mask2
                         steadier.shifts[index] = (moved, 0.0)
             banded_frames += finder.banded > banded_before  # (found twice when the frame is also steadied)
+            if finder.banded > banded_before and finder.band is not None:
+                band_profiles.append((len(index_all), finder.band[0], finder.band[1]))
             reference = getattr(finder, "background", None)
             if reference is not None and reference.shape == looked.shape:
                 comb.extend(combing(looked, reference, c.u, c.v, 2.0 * c.radius + 0.5 * c.length) for c in cands)
@@ -990,6 +1083,22 @@ def track_video(
         f"the container's timestamps are uneven (frame intervals {1e3 * spread[0]:.1f} to {1e3 * spread[1]:.1f} ms: a variable "
         f"frame rate, as phones record in low light); --fps {fps:g} replaces them with even times: leave --fps out to use them"]
     threshold = float(finder.threshold) if finder.threshold is not None else math.nan
+    warnings_readout = []
+    if auto_readout:
+        from .light import estimate_readout
+
+        axes = [a for _, _, a in band_profiles]
+        axis = max(set(axes), key=axes.count) if axes else 0
+        use = [(p_, prof) for p_, prof, a in band_profiles if a == axis]
+        try:
+            est = estimate_readout([prof for _, prof in use], times[[p_ for p_, _ in use]], axis, rate)
+        except ValueError as exc:
+            raise ValueError(f"{exc} (--rolling-shutter READOUT)") from None
+        rolling_shutter, readout_axis = est.readout, est.axis
+        row_time(np.zeros((0, 2)), rolling_shutter, readout_axis, info.width, info.height, rate)
+        warnings_readout.append(f"rolling shutter: {est.describe()}; this assumes the bands are the lamps' ripple at twice "
+                                "the mains frequency (a screen or an LED driven at another frequency in view gives a wrong "
+                                "readout: then give it in s)")
     if finder.banded:
         how = {frozenset({0}): "row by row", frozenset({1}): "column by column"}.get(frozenset(finder.band_axes),
                                                                                  "row by row or column by column")
@@ -1010,14 +1119,68 @@ def track_video(
     radius = np.array([c.radius for c in found])
     max_gap = settings.max_gap or max(3, int(round(0.04 * rate)))
 
+    blocked = np.zeros(len(found), dtype=bool)  # candidates of other tracks passed over (never chosen)
+
     def choose(r_expected: float | None, at: np.ndarray | None = None) -> tuple[dict[int, int], np.ndarray]:
         scores = np.array([c.score(r_expected, score_threshold) for c in found])
         arrays = Candidates(pos=pos, u=np.array([c.u for c in found]), v=np.array([c.v for c in found]),
-                            radius=radius, score=scores)
+                            radius=radius, score=np.where(blocked, 0.0, scores))
         return TrackChooser(arrays, times if at is None else at, max_gap=max_gap, seed=seed, view=(info.width, info.height),
                             max_away=max(max_gap, int(round(MAX_AWAY_S * rate)))).choose(), scores
 
     chain, scores = choose(r_exp) if found else ({}, np.zeros(0))
+    warnings_rivals: list[str] = []
+    if chain:
+        # Other ball-like tracks (a ball rolled or bounced behind the flight, a shadow): each
+        # found with the tracks before it taken out. Of those that fall as a flight in the
+        # calibrated plane the one with the most ball-like frames (its summed score) is the
+        # flight: the chooser's first pick favours what moves on a line (its seeds reach far),
+        # a rolling ball over a fast streak. The others are passed over from here on.
+        def check(c: dict[int, int]) -> FlightCheck | None:
+            return flight_check(times[list(c)], np.array([[found[k].u, found[k].v] for k in c.values()]), calibration)
+
+        tracks, checks, tried = [chain], [check(chain)], [chain]
+        while len(tried) < MAX_TRACKS:
+            blocked[:] = _near_tracks(tried, pos, found)
+            more = choose(r_exp)[0]
+            if not more:
+                break
+            tried.append(more)  # (a short one, a head or a glint moving a little, is only set aside)
+            if len(more) >= RIVAL_FRAMES:
+                tracks.append(more)
+                checks.append(check(more))
+        mass = [float(sum(scores[k] for k in c.values())) for c in tracks]
+        good = [i for i, c in enumerate(checks) if c is None or c.plausible]
+        pick = good[0] if good else 0
+        # Tracks at other times may be the same ball (beyond frames the camera dropped, after
+        # a bounce): left alone. Those at the same time are other things.
+        rivals = [i for i in range(len(tracks)) if i == pick or _overlap(tracks[i], tracks[pick])]
+        pick = max((i for i in good if i in rivals), key=lambda i: mass[i], default=pick)
+        rivals = [i for i in range(len(tracks)) if i != pick and (_overlap(tracks[i], tracks[pick]) or i not in good)]
+        chain = tracks[pick]
+        blocked[:] = _near_tracks([c for c in tried if c is not chain and _overlap(c, chain)]
+                                  + [tracks[i] for i in rivals], pos, found)
+        blocked &= ~_near_tracks([chain], pos, found)
+        for i, (c, check) in enumerate(zip(tracks, checks)):
+            if i != pick and i not in rivals:
+                continue
+            where = (f"frames {int(index_arr[min(c)])}-{int(index_arr[max(c)])}, near "
+                     f"({float(np.median([found[k].u for k in c.values()])):.0f}, "
+                     f"{float(np.median([found[k].v for k in c.values()])):.0f}) px")
+            if i == pick:
+                if check is not None and not check.plausible:
+                    warnings_rivals.append(
+                        f"the track does not fall as a ball in flight in the calibrated plane ({check.describe()}): check "
+                        "the calibration (scale, --vertical) and that this is the ball (--seed U,V@FRAME picks another)")
+            elif check is not None and not check.plausible:
+                warnings_rivals.append(
+                    f"{where}: a ball-like track was passed over, it does not fall as a ball in flight in the calibrated "
+                    f"plane ({check.describe()}: a ball rolling, one bounced farther from the camera, a shadow); if it is "
+                    "the ball, pick it with --seed U,V@FRAME")
+            else:
+                warnings_rivals.append(
+                    f"{where}: another ball-like track that could be a flight was not chosen"
+                    + ("" if check is None else f" ({check.describe()})") + "; if it is the ball, pick it with --seed U,V@FRAME")
     if chain and r_exp is None:
         # Learn the ball's size from the first chain, then choose again with it.
         r_exp, r_src = float(np.median(radius[list(chain.values())])), "median of a first track"
@@ -1058,7 +1221,7 @@ def track_video(
             "the release, or caught): left out"
         )
     keep = flying
-    warnings.extend(warnings_clock + warnings_time + warnings_light)
+    warnings.extend(warnings_rivals + warnings_clock + warnings_time + warnings_light + warnings_readout)
     if not keep.any():
         raise NoBallError(
             f"no consistent ball track in {path!r}: the {len(ks)} chained centres do not follow one free flight"
@@ -1177,6 +1340,7 @@ def track_video(
                                  + f": {best.fields} field first follows the flight ({best.residual_px:.2g} px about the local "
                                  f"parabola, {min(r.residual_px for r in tried if r is not best) if len(tried) > 1 else math.nan:.2g} px "
                                  "the other way); frame numbers now count fields (frame = field // 2)")
+            best.warnings.extend(warnings_readout)
             return best
     return result
 
