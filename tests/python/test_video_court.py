@@ -71,8 +71,8 @@ def test_balls_behind_the_flight_are_passed_over(crowded, capsys):
     summary, idx, err, out = _track(path, truth, d, capsys)
     assert int(truth["visible"].sum()) == 30
     assert len(idx) >= 27 and float(err.max()) < 3.0 and math.sqrt(float(np.mean(err**2))) < 1.2
-    passed = [w for w in summary["warnings"] if "was passed over" in w]
-    where = [tuple(float(c) for c in w.split("near (")[1].split(")")[0].split(",")) for w in passed]
+    passed = [w for w in summary["warnings"] if "passed over" in w]
+    where = [tuple(float(c) for c in m.split(")")[0].split(",")) for w in passed for m in w.split("near (")[1:]]
     # The bounced ball stands at u = 640; the rolling one runs along v = 418.
     assert any(abs(u - 640.0) < 3 for u, _ in where) and any(abs(v - 418.0) < 3 for _, v in where)
     assert not any("does not fall" in w and "passed over" not in w for w in summary["warnings"])

@@ -986,9 +986,16 @@ def track_video(
     else:
         spread = None
     steadier = None
+    warnings_zoom: list[str] = []
+    samples = _spread_frames(cache, path, start, stop, total, SHAKE_SAMPLES) if background is not None else []
+    if samples:
+        from .zoom import view_scales, zoom_warning
+
+        zoomed = zoom_warning(view_scales(cv2, background, samples), info.width, info.height)
+        warnings_zoom = [] if zoomed is None else [zoomed]
     if background is not None and settings.stabilise:
         steadier = Steadier(cv2, background)
-        sharper = steadier.refine(_spread_frames(cache, path, start, stop, total, SHAKE_SAMPLES))
+        sharper = steadier.refine(samples)
         if sharper is None:
             steadier = None  # a steady camera: nothing to undo
         else:
@@ -1169,9 +1176,17 @@ def track_video(
                      f"{float(np.median([found[k].v for k in c.values()])):.0f}) px")
             if i == pick:
                 if check is not None and not check.plausible:
+                    # Accelerations scale with the square of the frame rate: a slow-motion clip
+                    # stored at its playback rate falls slowly, a wrong --fps too fast or slowly.
+                    down = -check.accel[1]
+                    rate_hint = (f"; if the frame rate is wrong (a slow-motion clip stored at its playback rate, or a "
+                                 f"wrong --fps), about {rate / (1 if first_field is None else 2) * math.sqrt(G / down):.3g} "
+                                 "fps would make it fall at g"
+                                 if down > 0.0 and not (0.5 * G < down < 2.0 * G) and abs(check.accel[0]) < down else "")
                     warnings_rivals.append(
                         f"the track does not fall as a ball in flight in the calibrated plane ({check.describe()}): check "
-                        "the calibration (scale, --vertical) and that this is the ball (--seed U,V@FRAME picks another)")
+                        "the calibration (scale, --vertical), the frame rate, and that this is the ball (--seed U,V@FRAME "
+                        f"picks another){rate_hint}")
             elif check is not None and not check.plausible:
                 warnings_rivals.append(
                     f"{where}: a ball-like track was passed over, it does not fall as a ball in flight in the calibrated "
@@ -1221,7 +1236,13 @@ def track_video(
             "the release, or caught): left out"
         )
     keep = flying
-    warnings.extend(warnings_rivals + warnings_clock + warnings_time + warnings_light + warnings_readout)
+    if sum("was passed over" in w for w in warnings_rivals) > 3:
+        # Many tracks (a moving scene's edges): the first two named, the rest counted.
+        over = [w for w in warnings_rivals if "was passed over" in w]
+        warnings_rivals = [w for w in warnings_rivals if w not in over[2:]]
+        warnings_rivals.append(f"{len(over) - 2} more ball-like tracks ({'; '.join(w.split(': a ball-like')[0] for w in over[2:])}) "
+                               "were passed over: they do not fall as a ball in flight in the calibrated plane")
+    warnings.extend(warnings_zoom + warnings_rivals + warnings_clock + warnings_time + warnings_light + warnings_readout)
     if not keep.any():
         raise NoBallError(
             f"no consistent ball track in {path!r}: the {len(ks)} chained centres do not follow one free flight"
