@@ -44,9 +44,8 @@ namespace spinflight::lanes {
 
 namespace {
 
+// Eight lanes: the half of Avx16 below (not a pack of its own, so it has no width).
 struct Avx8 {
-    static constexpr int width = 8;
-    static constexpr bool inline_rhs = true;  // lane_engine.hpp
     __m512d v;
 
     struct Mask {
