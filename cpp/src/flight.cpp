@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <sstream>
 
 #include "spinflight/events.hpp"
@@ -774,7 +775,6 @@ FlightResult run_to_end(FlightStepper& stepper, double output_step, bool has_pla
         if (details) r.coefficients.push_back(stepper.dynamics().coefficients_at(t - stepper.state().t_start, y));
     };
     const double t0 = stepper.state().t;
-    record(t0, stepper.state().y);
     std::int64_t next_sample = 1;
     if (output_step > 0.0 && flight_time_scale(s) / output_step > static_cast<double>(max_samples)) {
         // Refused before any work: the flight could last its time scale.
@@ -796,6 +796,7 @@ FlightResult run_to_end(FlightStepper& stepper, double output_step, bool has_pla
     r.t.reserve(expected + 2);
     r.y.reserve(expected + 2);
     if (details) r.coefficients.reserve(expected + 2);
+    record(t0, stepper.state().y);  // after the reserve: no allocation for a vector of one
     // Samples of each step taken (a call that only ended the flight, at max_time or on a
     // failure, took none).
     std::int64_t sampled_steps = 0;
@@ -821,13 +822,13 @@ FlightResult run_to_end(FlightStepper& stepper, double output_step, bool has_pla
     // Flights the lanes take run in a one-wide lane (the same bits, less arithmetic); the cancel
     // token is checked before every step, as step() does.
     if (cancel != nullptr) cancel->check();
-    const bool in_lane = lanes::run_one(
-        stepper,
-        [&](const FlightStepper& f) {
-            after_step(f);
-            if (cancel != nullptr && !stepper.finished()) cancel->check();
-        },
-        output_step > 0.0 || has_planes);
+    auto lane_step = [&](const FlightStepper& f) {
+        after_step(f);
+        if (cancel != nullptr && !stepper.finished()) cancel->check();
+    };
+    // Handed over by reference: a std::function holds a reference in place, where a copy of the
+    // lambda (three references) would be put on the heap, once per flight.
+    const bool in_lane = lanes::run_one(stepper, std::ref(lane_step), output_step > 0.0 || has_planes);
     if (!in_lane) {
         while (!stepper.finished()) {
             const std::int64_t before = stepper.state().steps;
