@@ -91,16 +91,23 @@ def find_segments(flight: TrackedFlight) -> Segmentation:
     seg = _find_segments(flight.t[index], flight.z[index])
     if not bad.any():
         return seg
-    t = flight.t
     # back to the flight's own indices: a segment ends where the next one's contact point is
     bounces = tuple((b_t, int(index[k]), a, b) for b_t, k, a, b in seg.bounces)
+    return _segmentation(flight.t, bounces, seg.threshold)
+
+
+def _segmentation(t: np.ndarray, bounces: tuple[tuple[float, int, float, float], ...],
+                  threshold: float) -> Segmentation:
+    """The segments of the points at times ``t`` between the contacts of ``bounces`` (each
+    contact point is left out: it ends one segment and the next begins after it)."""
+    n = t.size
     segments = []
     start = 0
     for number, (_, idx, _, _) in enumerate(bounces, start=1):
         segments.append(Segment(number, start, idx, float(t[start]), float(t[max(idx - 1, start)])))
         start = idx + 1
-    segments.append(Segment(len(segments) + 1, start, n_all, float(t[min(start, n_all - 1)]), float(t[-1])))
-    return Segmentation(tuple(segments), bounces, seg.threshold)
+    segments.append(Segment(len(segments) + 1, start, n, float(t[min(start, n - 1)]), float(t[-1])))
+    return Segmentation(tuple(segments), tuple(bounces), threshold)
 
 
 def _find_segments(t: np.ndarray, z: np.ndarray) -> Segmentation:
@@ -128,13 +135,7 @@ def _find_segments(t: np.ndarray, z: np.ndarray) -> Segmentation:
             k += m
         else:
             k += 1
-    segments = []
-    start = 0
-    for number, (_, idx, _, _) in enumerate(bounces, start=1):
-        segments.append(Segment(number, start, idx, float(t[start]), float(t[max(idx - 1, start)])))
-        start = idx + 1
-    segments.append(Segment(len(segments) + 1, start, n, float(t[min(start, n - 1)]), float(t[-1])))
-    return Segmentation(tuple(segments), tuple(bounces), threshold)
+    return _segmentation(t, tuple(bounces), threshold)
 
 
 def parse_time_range(text: str) -> tuple[float, float]:
